@@ -1,0 +1,25 @@
+#![doc = include_str!("../README.md")]
+
+pub mod arm;
+pub mod error;
+pub mod observer;
+pub mod params;
+pub mod pose;
+pub mod safety;
+pub mod spec;
+pub mod testing;
+
+pub use arm::{
+    Arm, ArmCommand, ArmState, ForceTorqueSensor, JointPoint, JointTrajectory, Tick, ToolFk,
+    Wrench,
+};
+pub use error::{ArmError, SpecError};
+pub use observer::{
+    AttemptOutcome, Event, EventLog, GoalKind, NullObserver, Observer, PlanSummary,
+};
+pub use params::{
+    OcctParams, ParamSpec, PimParams, ProposerKind, SiaParams, TwinParams, PAPER_PARAMETERS,
+};
+pub use pose::{Joints, Pose, pose_from_xyz_rotvec, pose_to_xyz_rotvec};
+pub use safety::{ForceLimit, JointLimits, JointLimitsSpec, Watchdog, WorkspaceBox};
+pub use spec::{BoardSpec, ComponentSpec, DefectPrior, PinDefects, Task, WorldTruth};

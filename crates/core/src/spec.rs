@@ -1,0 +1,456 @@
+//! Component, board, defect and task specs: the physical facts of one insertion.
+
+use nalgebra::{Translation3, Vector2};
+use serde::{Deserialize, Serialize};
+
+use crate::{Pose, SpecError};
+
+/// The prior over manufacturing defects of a component: each pin is bent independently with
+/// probability `bent_probability`; a bent pin's tip moves in a uniformly random direction by a
+/// distance drawn uniformly from `[0, max_bend_m]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DefectPrior {
+    /// Probability that any one pin is bent.
+    pub bent_probability: f64,
+    /// Largest tip offset of a bent pin (m).
+    pub max_bend_m: f64,
+}
+
+impl Default for DefectPrior {
+    fn default() -> Self {
+        Self {
+            bent_probability: 0.1,
+            max_bend_m: 0.0003,
+        }
+    }
+}
+
+/// A multi-pin component (an IC socket): a pin grid under a rectangular body.
+///
+/// Pins are numbered row by row: pin `row * pin_columns + col`. The grid is centred on the
+/// tool frame; columns run along the tool's X, rows along its Y; pins hang along -Z.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ComponentSpec {
+    /// A name for reports.
+    pub name: String,
+    /// Pins per row (along X).
+    pub pin_columns: usize,
+    /// Rows of pins (along Y).
+    pub pin_rows: usize,
+    /// Distance between neighbouring pins in a row (m).
+    pub pitch_x_m: f64,
+    /// Distance between rows (m).
+    pub pitch_y_m: f64,
+    /// Pin diameter (m).
+    pub pin_diameter_m: f64,
+    /// Pin length below the body (m).
+    pub pin_length_m: f64,
+    /// Lateral stiffness of one pin at its tip (N/m).
+    pub pin_bending_stiffness_n_per_m: f64,
+    /// Lateral tip force above which a pin bends permanently (N).
+    pub pin_damage_force_n: f64,
+    /// Body size along X, Y, Z (m).
+    pub body_size_m: [f64; 3],
+    /// Mass of the body with its pins (kg).
+    pub mass_kg: f64,
+    /// Prior over bent pins.
+    #[serde(default)]
+    pub defect_prior: DefectPrior,
+}
+
+impl ComponentSpec {
+    /// The paper's part: a 2 x 4 (DIP-8) socket with 0.6 mm round pins, 2.54 mm pitch, rows
+    /// 7.62 mm apart. Stiffness and damage force are estimates for a brass pin.
+    pub fn paper_dip8() -> Self {
+        Self {
+            name: "dip8-socket".into(),
+            pin_columns: 4,
+            pin_rows: 2,
+            pitch_x_m: 0.00254,
+            pitch_y_m: 0.00762,
+            pin_diameter_m: 0.0006,
+            pin_length_m: 0.0035,
+            pin_bending_stiffness_n_per_m: 20_000.0,
+            pin_damage_force_n: 8.0,
+            body_size_m: [0.0105, 0.0100, 0.0045],
+            mass_kg: 0.002,
+            defect_prior: DefectPrior::default(),
+        }
+    }
+
+    /// Number of pins.
+    pub fn pin_count(&self) -> usize {
+        self.pin_columns * self.pin_rows
+    }
+
+    /// Radial clearance of a pin in a hole of `board` (m).
+    pub fn clearance_m(&self, board: &BoardSpec) -> f64 {
+        0.5 * (board.hole_diameter_m - self.pin_diameter_m)
+    }
+
+    /// Nominal (straight-pin) XY position of each pin in the tool frame (m).
+    pub fn pin_positions_in_tool(&self) -> Vec<Vector2<f64>> {
+        grid(self.pin_columns, self.pin_rows, self.pitch_x_m, self.pitch_y_m)
+    }
+
+    /// Checks physical sense; keys are named `prefix.field`.
+    pub fn validate(&self, prefix: &str) -> Result<(), SpecError> {
+        positive_count(prefix, "pin_columns", self.pin_columns)?;
+        positive_count(prefix, "pin_rows", self.pin_rows)?;
+        for (key, v) in [
+            ("pitch_x_m", self.pitch_x_m),
+            ("pitch_y_m", self.pitch_y_m),
+            ("pin_diameter_m", self.pin_diameter_m),
+            ("pin_length_m", self.pin_length_m),
+            ("pin_bending_stiffness_n_per_m", self.pin_bending_stiffness_n_per_m),
+            ("pin_damage_force_n", self.pin_damage_force_n),
+            ("body_size_m[0]", self.body_size_m[0]),
+            ("body_size_m[1]", self.body_size_m[1]),
+            ("body_size_m[2]", self.body_size_m[2]),
+            ("mass_kg", self.mass_kg),
+        ] {
+            positive(prefix, key, v)?;
+        }
+        if self.pin_diameter_m >= self.pitch_x_m.min(self.pitch_y_m) {
+            return Err(SpecError::Inconsistent {
+                key: format!("{prefix}.pin_diameter_m"),
+                message: format!(
+                    "{} m must be below the pitch ({} m) so pins do not overlap",
+                    self.pin_diameter_m,
+                    self.pitch_x_m.min(self.pitch_y_m)
+                ),
+            });
+        }
+        let p = self.defect_prior.bent_probability;
+        if !(0.0..=1.0).contains(&p) {
+            return Err(SpecError::OutOfRange {
+                key: format!("{prefix}.defect_prior.bent_probability"),
+                value: p,
+                expected: "within [0, 1]".into(),
+            });
+        }
+        let b = self.defect_prior.max_bend_m;
+        if !(b.is_finite() && b >= 0.0) {
+            return Err(SpecError::OutOfRange {
+                key: format!("{prefix}.defect_prior.max_bend_m"),
+                value: b,
+                expected: "a finite length >= 0".into(),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// A drilled board: a grid of plated holes through a plate.
+///
+/// The board frame sits on the top surface at the centre of the hole grid; holes are numbered
+/// like pins.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoardSpec {
+    /// A name for reports.
+    pub name: String,
+    /// Holes per row (along X).
+    pub hole_columns: usize,
+    /// Rows of holes (along Y).
+    pub hole_rows: usize,
+    /// Distance between neighbouring holes in a row (m).
+    pub pitch_x_m: f64,
+    /// Distance between rows (m).
+    pub pitch_y_m: f64,
+    /// Hole diameter (m).
+    pub hole_diameter_m: f64,
+    /// Board thickness (m).
+    pub thickness_m: f64,
+    /// Chamfer at the top of each hole, radial and vertical (m); 0 for a sharp edge.
+    pub chamfer_m: f64,
+    /// Board plate size along X and Y (m).
+    pub size_m: [f64; 2],
+}
+
+impl BoardSpec {
+    /// A board for the paper's part: 2 x 4 holes of 1.0 mm at 2.54 mm pitch, 1.6 mm FR-4.
+    pub fn paper_board() -> Self {
+        Self {
+            name: "board-dip8-1mm".into(),
+            hole_columns: 4,
+            hole_rows: 2,
+            pitch_x_m: 0.00254,
+            pitch_y_m: 0.00762,
+            hole_diameter_m: 0.001,
+            thickness_m: 0.0016,
+            chamfer_m: 0.0,
+            size_m: [0.03, 0.03],
+        }
+    }
+
+    /// Number of holes.
+    pub fn hole_count(&self) -> usize {
+        self.hole_columns * self.hole_rows
+    }
+
+    /// XY position of each hole in the board frame (m).
+    pub fn hole_positions_in_board(&self) -> Vec<Vector2<f64>> {
+        grid(self.hole_columns, self.hole_rows, self.pitch_x_m, self.pitch_y_m)
+    }
+
+    /// Checks physical sense; keys are named `prefix.field`.
+    pub fn validate(&self, prefix: &str) -> Result<(), SpecError> {
+        positive_count(prefix, "hole_columns", self.hole_columns)?;
+        positive_count(prefix, "hole_rows", self.hole_rows)?;
+        for (key, v) in [
+            ("pitch_x_m", self.pitch_x_m),
+            ("pitch_y_m", self.pitch_y_m),
+            ("hole_diameter_m", self.hole_diameter_m),
+            ("thickness_m", self.thickness_m),
+            ("size_m[0]", self.size_m[0]),
+            ("size_m[1]", self.size_m[1]),
+        ] {
+            positive(prefix, key, v)?;
+        }
+        if !(self.chamfer_m.is_finite() && self.chamfer_m >= 0.0) {
+            return Err(SpecError::OutOfRange {
+                key: format!("{prefix}.chamfer_m"),
+                value: self.chamfer_m,
+                expected: "a finite length >= 0".into(),
+            });
+        }
+        if self.chamfer_m >= self.thickness_m {
+            return Err(SpecError::Inconsistent {
+                key: format!("{prefix}.chamfer_m"),
+                message: format!(
+                    "{} m must be below the thickness {} m",
+                    self.chamfer_m, self.thickness_m
+                ),
+            });
+        }
+        let span_x = self.pitch_x_m * (self.hole_columns.saturating_sub(1)) as f64;
+        let span_y = self.pitch_y_m * (self.hole_rows.saturating_sub(1)) as f64;
+        if span_x + self.hole_diameter_m >= self.size_m[0]
+            || span_y + self.hole_diameter_m >= self.size_m[1]
+        {
+            return Err(SpecError::Inconsistent {
+                key: format!("{prefix}.size_m"),
+                message: format!(
+                    "{:?} m is too small for a hole grid spanning {span_x} x {span_y} m",
+                    self.size_m
+                ),
+            });
+        }
+        Ok(())
+    }
+
+    /// Checks that `component` fits this board: same grid, same pitch, pins narrower than holes.
+    pub fn check_fit(&self, component: &ComponentSpec) -> Result<(), SpecError> {
+        if component.pin_diameter_m >= self.hole_diameter_m {
+            return Err(SpecError::Inconsistent {
+                key: "component.pin_diameter_m".into(),
+                message: format!(
+                    "{} m must be below board.hole_diameter_m = {} m",
+                    component.pin_diameter_m, self.hole_diameter_m
+                ),
+            });
+        }
+        if component.pin_columns != self.hole_columns || component.pin_rows != self.hole_rows {
+            return Err(SpecError::Inconsistent {
+                key: "component.pin_columns".into(),
+                message: format!(
+                    "pin grid {} x {} does not match the board's hole grid {} x {}",
+                    component.pin_columns, component.pin_rows, self.hole_columns, self.hole_rows
+                ),
+            });
+        }
+        for (key, p, h) in [
+            ("pitch_x_m", component.pitch_x_m, self.pitch_x_m),
+            ("pitch_y_m", component.pitch_y_m, self.pitch_y_m),
+        ] {
+            if (p - h).abs() > 1e-6 {
+                return Err(SpecError::Inconsistent {
+                    key: format!("component.{key}"),
+                    message: format!("{p} m does not match board.{key} = {h} m"),
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Per-pin defects of one component instance: the XY offset of each pin tip (tool frame, m).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PinDefects {
+    /// Tip offset of each pin from its straight position.
+    pub tip_offsets_m: Vec<Vector2<f64>>,
+}
+
+impl PinDefects {
+    /// A perfect part with `pin_count` straight pins.
+    pub fn none(pin_count: usize) -> Self {
+        Self {
+            tip_offsets_m: vec![Vector2::zeros(); pin_count],
+        }
+    }
+
+    /// Number of pins bent by more than `threshold_m`.
+    pub fn bent_count(&self, threshold_m: f64) -> usize {
+        self.tip_offsets_m
+            .iter()
+            .filter(|o| o.norm() > threshold_m)
+            .count()
+    }
+}
+
+/// One insertion task <component, board, nominal pose, perceived pose>.
+///
+/// Poses are `world_from_tool` at full insertion: the pin tips then stand `insertion_depth_m`
+/// below the board's top surface.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Task {
+    /// The component to insert.
+    pub component: ComponentSpec,
+    /// The board to insert into.
+    pub board: BoardSpec,
+    /// The true nominal insertion pose x* (known to the twin, not to the agent).
+    pub nominal_pose: Pose,
+    /// The insertion pose the camera perceived, x*_t (what the agent knows).
+    pub perceived_pose: Pose,
+    /// Depth of the pin tips below the board's top surface at full insertion (m).
+    pub insertion_depth_m: f64,
+}
+
+impl Task {
+    /// Height of the tool frame above the board's top surface at full insertion (m).
+    pub fn tool_height_above_board_m(&self) -> f64 {
+        self.component.pin_length_m - self.insertion_depth_m
+    }
+
+    /// `tool_from_board` at full insertion of a perfect part.
+    pub fn tool_from_board(&self) -> Pose {
+        Pose::from_parts(
+            Translation3::new(0.0, 0.0, -self.tool_height_above_board_m()),
+            nalgebra::UnitQuaternion::identity(),
+        )
+    }
+
+    /// Where the board truly is.
+    pub fn world_from_board(&self) -> Pose {
+        self.nominal_pose * self.tool_from_board()
+    }
+
+    /// Where the agent believes the board is.
+    pub fn world_from_board_perceived(&self) -> Pose {
+        self.perceived_pose * self.tool_from_board()
+    }
+
+    /// Checks the specs, their fit, and the insertion depth.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        self.component.validate("component")?;
+        self.board.validate("board")?;
+        self.board.check_fit(&self.component)?;
+        let d = self.insertion_depth_m;
+        if !(d.is_finite() && d > 0.0 && d < self.component.pin_length_m) {
+            return Err(SpecError::OutOfRange {
+                key: "task.insertion_depth_m".into(),
+                value: d,
+                expected: format!(
+                    "within (0, {}) m, the pin length",
+                    self.component.pin_length_m
+                ),
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The hidden truth of one episode: the task and the instance's defects.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WorldTruth {
+    /// The task, with the true nominal pose.
+    pub task: Task,
+    /// The component instance's bent pins.
+    pub defects: PinDefects,
+}
+
+fn grid(columns: usize, rows: usize, pitch_x: f64, pitch_y: f64) -> Vec<Vector2<f64>> {
+    let cx = 0.5 * (columns.saturating_sub(1)) as f64;
+    let cy = 0.5 * (rows.saturating_sub(1)) as f64;
+    (0..rows)
+        .flat_map(|r| {
+            (0..columns)
+                .map(move |c| Vector2::new((c as f64 - cx) * pitch_x, (r as f64 - cy) * pitch_y))
+        })
+        .collect()
+}
+
+fn positive(prefix: &str, key: &str, v: f64) -> Result<(), SpecError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(SpecError::OutOfRange {
+            key: format!("{prefix}.{key}"),
+            value: v,
+            expected: "a finite number > 0".into(),
+        })
+    }
+}
+
+fn positive_count(prefix: &str, key: &str, v: usize) -> Result<(), SpecError> {
+    if v > 0 {
+        Ok(())
+    } else {
+        Err(SpecError::OutOfRange {
+            key: format!("{prefix}.{key}"),
+            value: v as f64,
+            expected: "at least 1".into(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_parts_fit() {
+        let c = ComponentSpec::paper_dip8();
+        let b = BoardSpec::paper_board();
+        c.validate("component").unwrap();
+        b.validate("board").unwrap();
+        b.check_fit(&c).unwrap();
+        assert!((c.clearance_m(&b) - 0.0002).abs() < 1e-12);
+    }
+
+    #[test]
+    fn grid_is_centred_and_row_major() {
+        let c = ComponentSpec::paper_dip8();
+        let p = c.pin_positions_in_tool();
+        assert_eq!(p.len(), 8);
+        let sum: Vector2<f64> = p.iter().sum();
+        assert!(sum.norm() < 1e-15);
+        assert!((p[1].x - p[0].x - c.pitch_x_m).abs() < 1e-15);
+        assert!((p[4].y - p[0].y - c.pitch_y_m).abs() < 1e-15);
+    }
+
+    #[test]
+    fn pin_wider_than_hole_is_rejected() {
+        let mut c = ComponentSpec::paper_dip8();
+        c.pin_diameter_m = 0.0012;
+        let err = BoardSpec::paper_board().check_fit(&c).unwrap_err();
+        assert!(err.to_string().contains("hole_diameter_m"), "{err}");
+    }
+
+    #[test]
+    fn board_pose_follows_insertion_depth() {
+        let task = Task {
+            component: ComponentSpec::paper_dip8(),
+            board: BoardSpec::paper_board(),
+            nominal_pose: Pose::translation(0.5, 0.1, 0.06),
+            perceived_pose: Pose::translation(0.5001, 0.1, 0.06),
+            insertion_depth_m: 0.0025,
+        };
+        task.validate().unwrap();
+        let z = task.world_from_board().translation.z;
+        assert!((z - (0.06 - 0.001)).abs() < 1e-12);
+    }
+}

@@ -47,7 +47,10 @@ impl ArmCommand {
 
     /// Whether every number in the command is finite.
     pub fn is_finite(&self) -> bool {
-        self.q_rad.iter().chain(&self.qd_rad_s).all(|v| v.is_finite())
+        self.q_rad
+            .iter()
+            .chain(&self.qd_rad_s)
+            .all(|v| v.is_finite())
     }
 }
 

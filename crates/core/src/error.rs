@@ -17,7 +17,9 @@ pub enum ArmError {
         range: RangeInclusive<f64>,
     },
     /// A commanded joint velocity exceeds the joint's speed limit.
-    #[error("joint {joint} commanded at {velocity_rad_s} rad/s, above the limit {limit_rad_s} rad/s")]
+    #[error(
+        "joint {joint} commanded at {velocity_rad_s} rad/s, above the limit {limit_rad_s} rad/s"
+    )]
     VelocityLimit {
         /// Joint index, 0 = base.
         joint: usize,

@@ -10,15 +10,14 @@ pub mod spec;
 pub mod testing;
 
 pub use arm::{
-    Arm, ArmCommand, ArmState, ForceTorqueSensor, JointPoint, JointTrajectory, Tick, ToolFk,
-    Wrench,
+    Arm, ArmCommand, ArmState, ForceTorqueSensor, JointPoint, JointTrajectory, Tick, ToolFk, Wrench,
 };
 pub use error::{ArmError, SpecError};
 pub use observer::{
     AttemptOutcome, Event, EventLog, GoalKind, NullObserver, Observer, PlanSummary,
 };
 pub use params::{
-    OcctParams, ParamSpec, PimParams, ProposerKind, SiaParams, TwinParams, PAPER_PARAMETERS,
+    OcctParams, PAPER_PARAMETERS, ParamSpec, PimParams, ProposerKind, SiaParams, TwinParams,
 };
 pub use pose::{Joints, Pose, pose_from_xyz_rotvec, pose_to_xyz_rotvec};
 pub use safety::{ForceLimit, JointLimits, JointLimitsSpec, Watchdog, WorkspaceBox};

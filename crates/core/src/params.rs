@@ -218,8 +218,20 @@ impl SiaParams {
     /// Checks ranges.
     pub fn validate(&self, prefix: &str) -> Result<(), SpecError> {
         check(prefix, "sia", "dz_m", self.dz_m)?;
-        check_range(prefix, "collision_threshold_n", self.collision_threshold_n, 0.1, 100.0)?;
-        check_range(prefix, "max_attempts", f64::from(self.max_attempts), 1.0, 1000.0)?;
+        check_range(
+            prefix,
+            "collision_threshold_n",
+            self.collision_threshold_n,
+            0.1,
+            100.0,
+        )?;
+        check_range(
+            prefix,
+            "max_attempts",
+            f64::from(self.max_attempts),
+            1.0,
+            1000.0,
+        )?;
         check_range(prefix, "xy_tolerance_m", self.xy_tolerance_m, 1e-6, 0.01)?;
         check_range(prefix, "z_tolerance_m", self.z_tolerance_m, 1e-6, 0.01)?;
         check_range(prefix, "lift_m", self.lift_m, 0.0, 0.05)?;
@@ -341,7 +353,13 @@ impl TwinParams {
         check_range(prefix, "latency_s", self.latency_s, 0.0, 0.1)?;
         check_range(prefix, "physics_dt_s", self.physics_dt_s, 1e-5, 0.004)?;
         check_range(prefix, "ft_noise_force_n", self.ft_noise_force_n, 0.0, 5.0)?;
-        check_range(prefix, "ft_noise_torque_nm", self.ft_noise_torque_nm, 0.0, 1.0)?;
+        check_range(
+            prefix,
+            "ft_noise_torque_nm",
+            self.ft_noise_torque_nm,
+            0.0,
+            1.0,
+        )?;
         for (i, b) in self.ft_bias_force_n.iter().enumerate() {
             check_range(prefix, &format!("ft_bias_force_n[{i}]"), *b, -5.0, 5.0)?;
         }
@@ -364,7 +382,10 @@ mod tests {
             assert!(p.contains(p.default), "{} default", p.key);
             assert!(p.contains(p.learned), "{} learned", p.key);
         }
-        assert_eq!(paper_param("occt", "v_s").map(|p| p.default), Some(OcctParams::default().v_s));
+        assert_eq!(
+            paper_param("occt", "v_s").map(|p| p.default),
+            Some(OcctParams::default().v_s)
+        );
         assert_eq!(OcctParams::default().steps(), 10);
     }
 
@@ -381,6 +402,9 @@ mod tests {
             ..OcctParams::default()
         };
         let e = o.validate("occt.insertion").unwrap_err().to_string();
-        assert!(e.contains("occt.insertion.v_s") && e.contains("[90, 110]"), "{e}");
+        assert!(
+            e.contains("occt.insertion.v_s") && e.contains("[90, 110]"),
+            "{e}"
+        );
     }
 }

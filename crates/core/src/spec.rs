@@ -92,7 +92,12 @@ impl ComponentSpec {
 
     /// Nominal (straight-pin) XY position of each pin in the tool frame (m).
     pub fn pin_positions_in_tool(&self) -> Vec<Vector2<f64>> {
-        grid(self.pin_columns, self.pin_rows, self.pitch_x_m, self.pitch_y_m)
+        grid(
+            self.pin_columns,
+            self.pin_rows,
+            self.pitch_x_m,
+            self.pitch_y_m,
+        )
     }
 
     /// Checks physical sense; keys are named `prefix.field`.
@@ -104,7 +109,10 @@ impl ComponentSpec {
             ("pitch_y_m", self.pitch_y_m),
             ("pin_diameter_m", self.pin_diameter_m),
             ("pin_length_m", self.pin_length_m),
-            ("pin_bending_stiffness_n_per_m", self.pin_bending_stiffness_n_per_m),
+            (
+                "pin_bending_stiffness_n_per_m",
+                self.pin_bending_stiffness_n_per_m,
+            ),
             ("pin_damage_force_n", self.pin_damage_force_n),
             ("body_size_m[0]", self.body_size_m[0]),
             ("body_size_m[1]", self.body_size_m[1]),
@@ -193,7 +201,12 @@ impl BoardSpec {
 
     /// XY position of each hole in the board frame (m).
     pub fn hole_positions_in_board(&self) -> Vec<Vector2<f64>> {
-        grid(self.hole_columns, self.hole_rows, self.pitch_x_m, self.pitch_y_m)
+        grid(
+            self.hole_columns,
+            self.hole_rows,
+            self.pitch_x_m,
+            self.pitch_y_m,
+        )
     }
 
     /// Checks physical sense; keys are named `prefix.field`.

@@ -67,6 +67,7 @@ impl<A: Arm> JointLimits<A> {
             Some(q) => q,
             None => self.inner.read_state()?.q_rad,
         };
+        #[allow(clippy::needless_range_loop)] // five arrays indexed by joint
         for j in 0..6 {
             let range = &self.spec.position_rad[j];
             if !range.contains(&cmd.q_rad[j]) {
@@ -141,7 +142,10 @@ mod tests {
         let mut q = [0.0; 6];
         q[2] = 7.0;
         let err = a.command(&ArmCommand::hold(q)).unwrap_err();
-        assert!(matches!(err, ArmError::JointLimit { joint: 2, .. }), "{err}");
+        assert!(
+            matches!(err, ArmError::JointLimit { joint: 2, .. }),
+            "{err}"
+        );
         assert!(a.inner().received.is_empty());
         assert_eq!(a.inner().stops, 1);
     }

@@ -1,0 +1,34 @@
+//! Errors of the agent: bad configuration and inputs that make no sense in the current state.
+
+use pintwin_core::SpecError;
+
+/// What can go wrong when configuring or driving the agent.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SiaError {
+    /// A parameter is out of its range.
+    #[error("invalid SIA parameter: {0}")]
+    Params(#[from] SpecError),
+    /// The success probability threshold is not within [0, 1].
+    #[error("min_success_probability = {value} must be within [0, 1]")]
+    ProbabilityThreshold {
+        /// The value given.
+        value: f64,
+    },
+    /// An input arrived that the agent did not ask for in its current state.
+    #[error("input {input} is unexpected in state {state}")]
+    UnexpectedInput {
+        /// The input's name.
+        input: &'static str,
+        /// The state's name.
+        state: &'static str,
+    },
+    /// A tick's time is not finite or earlier than the previous tick's.
+    #[error("tick time {time_s} s is not finite or earlier than the previous {previous_s} s")]
+    Time {
+        /// The time given.
+        time_s: f64,
+        /// The previous tick's time.
+        previous_s: f64,
+    },
+}

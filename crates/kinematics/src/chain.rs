@@ -1,0 +1,155 @@
+//! Reads the serial chain (joint origins, axes, fixed offsets, limits) out of a URDF.
+
+use std::collections::HashMap;
+
+use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+
+use crate::error::KinematicsError;
+use crate::limits::JointLimits;
+
+/// The link whose frame is the tool frame.
+pub const TOOL_LINK: &str = "tool";
+/// The link whose frame is the tool flange.
+pub const FLANGE_LINK: &str = "flange";
+
+/// One moving joint: `parent_from_joint` is its URDF origin; the child link frame is
+/// `parent_from_joint * rotation(axis, q)`.
+#[derive(Debug, Clone)]
+pub(crate) struct RevoluteJoint {
+    pub(crate) name: String,
+    pub(crate) parent_from_joint: Isometry3<f64>,
+    pub(crate) axis: Unit<Vector3<f64>>,
+}
+
+/// The chain from the URDF root to the tool, with fixed joints folded into their neighbours.
+#[derive(Debug, Clone)]
+pub(crate) struct SerialChain {
+    /// Root link name (the world frame).
+    pub(crate) root_link: String,
+    /// The six moving joints, base to wrist; fixed joints before a moving joint are folded
+    /// into its origin.
+    pub(crate) joints: [RevoluteJoint; 6],
+    /// Last moving joint's child link to the `flange` link.
+    pub(crate) last_from_flange: Isometry3<f64>,
+    /// Last moving joint's child link to the `tool` link.
+    pub(crate) last_from_tool: Isometry3<f64>,
+    /// Limits of the six joints.
+    pub(crate) limits: JointLimits,
+}
+
+/// A URDF origin (xyz, then rpy = Rz(yaw) Ry(pitch) Rx(roll)) as an isometry.
+pub(crate) fn isometry_from_origin(origin: &urdf_rs::Pose) -> Isometry3<f64> {
+    let [x, y, z] = *origin.xyz;
+    let [roll, pitch, yaw] = *origin.rpy;
+    Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(roll, pitch, yaw),
+    )
+}
+
+impl SerialChain {
+    pub(crate) fn from_robot(robot: &urdf_rs::Robot) -> Result<Self, KinematicsError> {
+        for needed in [TOOL_LINK, FLANGE_LINK] {
+            if !robot.links.iter().any(|l| l.name == needed) {
+                return Err(KinematicsError::MissingLink { link: needed });
+            }
+        }
+        let mut by_child: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
+        for joint in &robot.joints {
+            if by_child.insert(joint.child.link.as_str(), joint).is_some() {
+                return Err(KinematicsError::BrokenChain {
+                    link: joint.child.link.clone(),
+                    reason: "the link is the child of more than one joint".to_owned(),
+                });
+            }
+        }
+        // Walk from the tool up to the root.
+        let mut path: Vec<&urdf_rs::Joint> = Vec::new();
+        let mut link = TOOL_LINK;
+        while let Some(joint) = by_child.get(link) {
+            if path.len() > robot.joints.len() {
+                return Err(KinematicsError::BrokenChain {
+                    link: link.to_owned(),
+                    reason: "the joints form a loop".to_owned(),
+                });
+            }
+            path.push(joint);
+            link = joint.parent.link.as_str();
+        }
+        let root_link = link.to_owned();
+        path.reverse();
+
+        let found = path
+            .iter()
+            .filter(|j| {
+                matches!(
+                    j.joint_type,
+                    urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous
+                )
+            })
+            .count();
+        if found != 6 {
+            return Err(KinematicsError::JointCount { found });
+        }
+        let mut pending = Isometry3::identity();
+        let mut moving: Vec<RevoluteJoint> = Vec::with_capacity(6);
+        let mut limits = JointLimits::unlimited();
+        let mut last_from_flange = None;
+        for joint in &path {
+            let origin = isometry_from_origin(&joint.origin);
+            match joint.joint_type {
+                urdf_rs::JointType::Fixed => pending *= origin,
+                urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+                    let index = moving.len();
+                    let axis = Unit::try_new(Vector3::from(*joint.axis.xyz), 1e-12).ok_or_else(
+                        || KinematicsError::NotUrForm {
+                            joint: joint.name.clone(),
+                            expected: "a non-zero axis",
+                            residual: 0.0,
+                        },
+                    )?;
+                    if joint.joint_type == urdf_rs::JointType::Revolute {
+                        limits.set_from_urdf(index, &joint.name, &joint.limit)?;
+                    } else {
+                        limits.set_continuous(index, &joint.name, &joint.limit)?;
+                    }
+                    moving.push(RevoluteJoint {
+                        name: joint.name.clone(),
+                        parent_from_joint: pending * origin,
+                        axis,
+                    });
+                    pending = Isometry3::identity();
+                }
+                ref other => {
+                    return Err(KinematicsError::UnsupportedJoint {
+                        joint: joint.name.clone(),
+                        joint_type: format!("{other:?}").to_lowercase(),
+                    });
+                }
+            }
+            if joint.child.link == FLANGE_LINK {
+                if moving.len() != 6 {
+                    return Err(KinematicsError::BrokenChain {
+                        link: FLANGE_LINK.to_owned(),
+                        reason: format!("the flange follows only {} moving joints", moving.len()),
+                    });
+                }
+                last_from_flange = Some(pending);
+            }
+        }
+        let joints: [RevoluteJoint; 6] = moving
+            .try_into()
+            .map_err(|_| KinematicsError::JointCount { found })?;
+        let last_from_flange = last_from_flange.ok_or_else(|| KinematicsError::BrokenChain {
+            link: TOOL_LINK.to_owned(),
+            reason: format!("the chain from `{root_link}` to the tool does not pass the flange"),
+        })?;
+        Ok(Self {
+            root_link,
+            joints,
+            last_from_flange,
+            last_from_tool: pending,
+            limits,
+        })
+    }
+}

@@ -3,8 +3,8 @@
 use pintwin_core::{AttemptOutcome, Event, GoalKind, Pose, SiaParams};
 
 use crate::{
-    Action, AttemptRecord, AttemptResult, GiveUpReason, SiaError, SiaInput, SiaOutcome,
-    SiaOutput, SiaState, SiaStats,
+    Action, AttemptRecord, AttemptResult, GiveUpReason, SiaError, SiaInput, SiaOutcome, SiaOutput,
+    SiaState, SiaStats,
 };
 
 /// The safe insertion agent of the paper, driven by [`SiaInput`]s (ticks at 10 Hz, proposals,
@@ -36,7 +36,7 @@ struct Emitted {
 /// Whether a wrist force reading counts as a collision: strictly above the threshold, and any
 /// reading that is not a number (a broken sensor must not look like free motion).
 pub fn is_collision(force_n: f64, threshold_n: f64) -> bool {
-    !(force_n <= threshold_n)
+    force_n > threshold_n || force_n.is_nan()
 }
 
 fn pose_is_finite(p: &Pose) -> bool {
@@ -50,7 +50,9 @@ impl Sia {
     pub fn new(params: SiaParams, min_success_probability: f64) -> Result<Self, SiaError> {
         params.validate("sia")?;
         if !(0.0..=1.0).contains(&min_success_probability) {
-            return Err(SiaError::ProbabilityThreshold { value: min_success_probability });
+            return Err(SiaError::ProbabilityThreshold {
+                value: min_success_probability,
+            });
         }
         Ok(Self {
             params,
@@ -127,15 +129,27 @@ impl Sia {
     pub fn step(&mut self, input: SiaInput) -> Result<SiaOutput, SiaError> {
         let mut out = Emitted::default();
         match input {
-            SiaInput::Tick { time_s, world_from_tool, force_n, motion_done } => {
+            SiaInput::Tick {
+                time_s,
+                world_from_tool,
+                force_n,
+                motion_done,
+            } => {
                 self.on_tick(time_s, world_from_tool, force_n, motion_done, &mut out)?;
             }
-            SiaInput::Proposal { pose, success_probability } => {
+            SiaInput::Proposal {
+                pose,
+                success_probability,
+            } => {
                 self.on_proposal(pose, success_probability, &mut out)?;
             }
             SiaInput::PlanInfeasible => self.on_infeasible(&mut out)?,
         }
-        Ok(SiaOutput { goal: self.goal, actions: out.actions, events: out.events })
+        Ok(SiaOutput {
+            goal: self.goal,
+            actions: out.actions,
+            events: out.events,
+        })
     }
 
     fn now(&self) -> f64 {
@@ -150,7 +164,10 @@ impl Sia {
     }
 
     fn unexpected(&self, input: &'static str) -> SiaError {
-        SiaError::UnexpectedInput { input, state: self.state.name() }
+        SiaError::UnexpectedInput {
+            input,
+            state: self.state.name(),
+        }
     }
 
     fn on_tick(
@@ -176,18 +193,18 @@ impl Sia {
             }
         }
         match self.state {
-            SiaState::Init => {
-                if !self.awaiting_proposal {
-                    self.awaiting_proposal = true;
-                    out.actions.push(Action::RequestProposal);
-                }
+            SiaState::Init if !self.awaiting_proposal => {
+                self.awaiting_proposal = true;
+                out.actions.push(Action::RequestProposal);
             }
             SiaState::Alignment | SiaState::Insertion
                 if is_collision(force_n, self.params.collision_threshold_n) =>
             {
                 let point = self.measured_or_goal(world_from_tool);
                 self.stats.collisions += 1;
-                self.set_result(AttemptResult::Collision { collision_point: point });
+                self.set_result(AttemptResult::Collision {
+                    collision_point: point,
+                });
                 let reason = format!(
                     "wrist force {force_n:.3} N above the collision threshold {} N",
                     self.params.collision_threshold_n
@@ -227,8 +244,8 @@ impl Sia {
         let d = measured.translation.vector - x_hat.translation.vector;
         let xy_error_m = d.x.hypot(d.y);
         let z_error_m = d.z;
-        let within =
-            xy_error_m <= self.params.xy_tolerance_m && z_error_m.abs() <= self.params.z_tolerance_m;
+        let within = xy_error_m <= self.params.xy_tolerance_m
+            && z_error_m.abs() <= self.params.z_tolerance_m;
         if within {
             self.set_result(AttemptResult::Inserted);
             self.close_attempt(out);
@@ -239,7 +256,10 @@ impl Sia {
             self.set_goal(GoalKind::Release, x_hat, out);
             out.actions.push(Action::OpenGripper);
         } else {
-            self.set_result(AttemptResult::OutOfTolerance { xy_error_m, z_error_m });
+            self.set_result(AttemptResult::OutOfTolerance {
+                xy_error_m,
+                z_error_m,
+            });
             let point = self.measured_or_goal(measured);
             let reason = format!(
                 "insertion motion finished out of tolerance: xy error {xy_error_m:.6} m, \
@@ -269,7 +289,9 @@ impl Sia {
                 self.min_success_probability
             );
             self.transition(
-                SiaState::Done(SiaOutcome::Uninsertable { probability: success_probability }),
+                SiaState::Done(SiaOutcome::Uninsertable {
+                    probability: success_probability,
+                }),
                 reason,
                 out,
             );
@@ -368,14 +390,23 @@ impl Sia {
 
     fn report_failure(&mut self, out: &mut Emitted) {
         if let Some(rec) = self.stats.records.last() {
-            let outcome = rec.result.map_or(AttemptOutcome::Collision, |r| r.outcome());
-            out.actions.push(Action::ReportFailure { pose: rec.goal, outcome });
+            let outcome = rec
+                .result
+                .map_or(AttemptOutcome::Collision, |r| r.outcome());
+            out.actions.push(Action::ReportFailure {
+                pose: rec.goal,
+                outcome,
+            });
         }
     }
 
     fn give_up(&mut self, reason: GiveUpReason, out: &mut Emitted) {
         self.awaiting_proposal = false;
-        self.transition(SiaState::Done(SiaOutcome::GaveUp { reason }), reason.to_string(), out);
+        self.transition(
+            SiaState::Done(SiaOutcome::GaveUp { reason }),
+            reason.to_string(),
+            out,
+        );
         self.goal = None;
     }
 
@@ -389,7 +420,10 @@ impl Sia {
     }
 
     fn open_record_mut(&mut self) -> Option<&mut AttemptRecord> {
-        self.stats.records.last_mut().filter(|r| r.end_time_s.is_none())
+        self.stats
+            .records
+            .last_mut()
+            .filter(|r| r.end_time_s.is_none())
     }
 
     fn set_result(&mut self, result: AttemptResult) {
@@ -403,7 +437,9 @@ impl Sia {
         let now = self.now();
         if let Some(rec) = self.open_record_mut() {
             rec.end_time_s = Some(now);
-            let outcome = rec.result.map_or(AttemptOutcome::Collision, |r| r.outcome());
+            let outcome = rec
+                .result
+                .map_or(AttemptOutcome::Collision, |r| r.outcome());
             out.events.push(Event::Attempt {
                 time_s: now,
                 attempt: rec.attempt,
@@ -439,7 +475,12 @@ impl Sia {
 
     fn set_goal(&mut self, kind: GoalKind, pose: Pose, out: &mut Emitted) {
         self.goal = Some((kind, pose));
-        out.events.push(Event::Goal { time_s: self.now(), attempt: self.stats.attempts, kind, pose });
+        out.events.push(Event::Goal {
+            time_s: self.now(),
+            attempt: self.stats.attempts,
+            kind,
+            pose,
+        });
     }
 }
 

@@ -3,8 +3,8 @@
 use pintwin_core::{AttemptOutcome, Event, GoalKind, Pose, SiaParams};
 
 use crate::{
-    Action, AttemptResult, GiveUpReason, Sia, SiaError, SiaInput, SiaOutcome, SiaOutput,
-    SiaState, is_collision,
+    Action, AttemptResult, GiveUpReason, Sia, SiaError, SiaInput, SiaOutcome, SiaOutput, SiaState,
+    is_collision,
 };
 
 /// Tick period; a power of two so that sums of tick times are exact.
@@ -29,7 +29,11 @@ struct Run {
 
 impl Run {
     fn new(params: SiaParams, min_p: f64) -> Self {
-        Self { sia: Sia::new(params, min_p).unwrap(), k: 0, events: Vec::new() }
+        Self {
+            sia: Sia::new(params, min_p).unwrap(),
+            k: 0,
+            events: Vec::new(),
+        }
     }
 
     fn time(&self) -> f64 {
@@ -49,10 +53,16 @@ impl Run {
             })
             .collect();
         if before == after {
-            assert!(transitions.is_empty(), "no state change but {transitions:?}");
+            assert!(
+                transitions.is_empty(),
+                "no state change but {transitions:?}"
+            );
         } else {
             assert_eq!(transitions.len(), 1, "{before} -> {after}: {transitions:?}");
-            assert_eq!(transitions[0], (before.name().to_owned(), after.name().to_owned()));
+            assert_eq!(
+                transitions[0],
+                (before.name().to_owned(), after.name().to_owned())
+            );
         }
         assert_eq!(out.goal, self.sia.goal());
         self.events.extend(out.events.iter().cloned());
@@ -62,11 +72,19 @@ impl Run {
     fn tick(&mut self, pose: Pose, force_n: f64, motion_done: bool) -> SiaOutput {
         self.k += 1;
         let time_s = self.time();
-        self.step(SiaInput::Tick { time_s, world_from_tool: pose, force_n, motion_done })
+        self.step(SiaInput::Tick {
+            time_s,
+            world_from_tool: pose,
+            force_n,
+            motion_done,
+        })
     }
 
     fn propose(&mut self, pose: Pose, p: f64) -> SiaOutput {
-        self.step(SiaInput::Proposal { pose, success_probability: p })
+        self.step(SiaInput::Proposal {
+            pose,
+            success_probability: p,
+        })
     }
 
     /// Ticks `n` times without motion finishing, then once with it finished.
@@ -81,9 +99,12 @@ impl Run {
         self.events
             .iter()
             .filter_map(|e| match e {
-                Event::Attempt { attempt, outcome, peak_force_n, .. } => {
-                    Some((*attempt, *outcome, *peak_force_n))
-                }
+                Event::Attempt {
+                    attempt,
+                    outcome,
+                    peak_force_n,
+                    ..
+                } => Some((*attempt, *outcome, *peak_force_n)),
                 _ => None,
             })
             .collect()
@@ -126,7 +147,11 @@ fn nominal_run_inserts_in_one_attempt() {
     assert_eq!(run.sia.state(), SiaState::Insertion);
     assert_eq!(out.goal, Some((GoalKind::Insertion, x_hat())));
 
-    let reached = at(0.5 + 0.5 * params.xy_tolerance_m, 0.2, 0.1 - 0.5 * params.z_tolerance_m);
+    let reached = at(
+        0.5 + 0.5 * params.xy_tolerance_m,
+        0.2,
+        0.1 - 0.5 * params.z_tolerance_m,
+    );
     let out = run.move_to(reached, 5);
     assert_eq!(run.sia.state(), SiaState::Release);
     assert_eq!(out.actions, vec![Action::OpenGripper]);
@@ -141,7 +166,10 @@ fn nominal_run_inserts_in_one_attempt() {
     assert_eq!(stats.collisions, 0);
     assert_eq!(stats.records.len(), 1);
     assert_eq!(stats.records[0].result, Some(AttemptResult::Inserted));
-    assert_eq!(run.attempts_events(), vec![(1, AttemptOutcome::Inserted, 0.1)]);
+    assert_eq!(
+        run.attempts_events(),
+        vec![(1, AttemptOutcome::Inserted, 0.1)]
+    );
     let goals: Vec<GoalKind> = run
         .events
         .iter()
@@ -150,7 +178,10 @@ fn nominal_run_inserts_in_one_attempt() {
             _ => None,
         })
         .collect();
-    assert_eq!(goals, vec![GoalKind::Alignment, GoalKind::Insertion, GoalKind::Release]);
+    assert_eq!(
+        goals,
+        vec![GoalKind::Alignment, GoalKind::Insertion, GoalKind::Release]
+    );
     // Ticks after done change nothing.
     let out = run.tick(reached, 0.0, true);
     assert!(out.actions.is_empty() && out.events.is_empty());
@@ -169,7 +200,10 @@ fn collision_lifts_reports_and_retries_at_lifted_height() {
     assert_eq!(kind, GoalKind::Lift);
     assert_eq!(xyz(&lift), [0.5003, 0.2001, 0.1042 + params.lift_m]);
     assert_eq!(run.sia.stats().collisions, 1);
-    assert!(out.actions.is_empty(), "no report before the lift is reached");
+    assert!(
+        out.actions.is_empty(),
+        "no report before the lift is reached"
+    );
 
     // Force stays high while lifting: no second collision, the peak is kept.
     run.tick(contact, 7.25, false);
@@ -179,11 +213,17 @@ fn collision_lifts_reports_and_retries_at_lifted_height() {
     assert_eq!(
         out.actions,
         vec![
-            Action::ReportFailure { pose: x_hat(), outcome: AttemptOutcome::Collision },
+            Action::ReportFailure {
+                pose: x_hat(),
+                outcome: AttemptOutcome::Collision
+            },
             Action::RequestProposal
         ]
     );
-    assert_eq!(run.attempts_events(), vec![(1, AttemptOutcome::Collision, 7.25)]);
+    assert_eq!(
+        run.attempts_events(),
+        vec![(1, AttemptOutcome::Collision, 7.25)]
+    );
     // Waiting for the proposal: the lift goal is held and nothing happens.
     let out = run.tick(lift, 0.0, true);
     assert!(out.actions.is_empty() && out.events.is_empty());
@@ -209,13 +249,18 @@ fn collision_lifts_reports_and_retries_at_lifted_height() {
     assert_eq!(stats.peak_force_n, 7.25);
     assert_eq!(
         stats.records[0].result,
-        Some(AttemptResult::Collision { collision_point: contact })
+        Some(AttemptResult::Collision {
+            collision_point: contact
+        })
     );
     assert_eq!(stats.records[1].result, Some(AttemptResult::Inserted));
     assert_eq!(stats.failed_attempts(), 1);
     assert_eq!(
         run.attempts_events(),
-        vec![(1, AttemptOutcome::Collision, 7.25), (2, AttemptOutcome::Inserted, 0.1)]
+        vec![
+            (1, AttemptOutcome::Collision, 7.25),
+            (2, AttemptOutcome::Inserted, 0.1)
+        ]
     );
 }
 
@@ -232,15 +277,20 @@ fn collision_in_alignment_also_lifts() {
 
 #[test]
 fn gives_up_after_max_attempts() {
-    let params = SiaParams { max_attempts: 2, ..SiaParams::default() };
+    let params = SiaParams {
+        max_attempts: 2,
+        ..SiaParams::default()
+    };
     let mut run = Run::new(params, 0.05);
     run.start(x_hat());
     for attempt in 1..=2 {
         run.tick(at(0.5, 0.2, 0.104), 2.5, false);
         let lift = run.sia.goal().unwrap().1;
         let out = run.tick(lift, 0.0, true);
-        let report =
-            Action::ReportFailure { pose: x_hat(), outcome: AttemptOutcome::Collision };
+        let report = Action::ReportFailure {
+            pose: x_hat(),
+            outcome: AttemptOutcome::Collision,
+        };
         if attempt == 1 {
             assert_eq!(out.actions, vec![report, Action::RequestProposal]);
             run.propose(x_hat(), 0.5);
@@ -253,11 +303,20 @@ fn gives_up_after_max_attempts() {
     }
     assert_eq!(
         run.sia.outcome(),
-        Some(SiaOutcome::GaveUp { reason: GiveUpReason::MaxAttempts })
+        Some(SiaOutcome::GaveUp {
+            reason: GiveUpReason::MaxAttempts
+        })
     );
     assert_eq!(run.sia.attempt(), 2);
     assert_eq!(run.sia.stats().collisions, 2);
-    assert!(run.sia.step(SiaInput::Proposal { pose: x_hat(), success_probability: 1.0 }).is_err());
+    assert!(
+        run.sia
+            .step(SiaInput::Proposal {
+                pose: x_hat(),
+                success_probability: 1.0
+            })
+            .is_err()
+    );
 }
 
 #[test]
@@ -265,7 +324,10 @@ fn low_probability_is_uninsertable() {
     let mut run = Run::new(SiaParams::default(), 0.3);
     run.tick(at(0.4, 0.1, 0.3), 0.0, false);
     let out = run.propose(x_hat(), 0.2);
-    assert_eq!(run.sia.outcome(), Some(SiaOutcome::Uninsertable { probability: 0.2 }));
+    assert_eq!(
+        run.sia.outcome(),
+        Some(SiaOutcome::Uninsertable { probability: 0.2 })
+    );
     assert_eq!(out.goal, None);
     assert_eq!(run.sia.attempt(), 0);
 
@@ -278,7 +340,10 @@ fn low_probability_is_uninsertable() {
     let lift = run.sia.goal().unwrap().1;
     run.tick(lift, 0.0, true);
     run.propose(at(0.501, 0.2, 0.1), 0.1);
-    assert_eq!(run.sia.outcome(), Some(SiaOutcome::Uninsertable { probability: 0.1 }));
+    assert_eq!(
+        run.sia.outcome(),
+        Some(SiaOutcome::Uninsertable { probability: 0.1 })
+    );
     assert_eq!(run.sia.attempt(), 1);
 }
 
@@ -289,7 +354,9 @@ fn non_finite_proposal_gives_up() {
     run.propose(x_hat(), f64::NAN);
     assert_eq!(
         run.sia.outcome(),
-        Some(SiaOutcome::GaveUp { reason: GiveUpReason::InvalidProposal })
+        Some(SiaOutcome::GaveUp {
+            reason: GiveUpReason::InvalidProposal
+        })
     );
 }
 
@@ -310,7 +377,10 @@ fn collision_threshold_edges() {
     assert_eq!(run.sia.state(), SiaState::Safe);
     assert_eq!(run.sia.stats().collisions, 1);
     // A NaN reading is not a force: the peak keeps the last number.
-    assert_eq!(run.sia.stats().records[0].peak_force_n, params.collision_threshold_n);
+    assert_eq!(
+        run.sia.stats().records[0].peak_force_n,
+        params.collision_threshold_n
+    );
 }
 
 #[test]
@@ -350,10 +420,16 @@ fn out_of_tolerance_is_a_failed_attempt_without_collision() {
     let resting = at(0.5, 0.2, 0.1 + 2.0 * params.z_tolerance_m);
     let out = run.move_to(resting, 2);
     assert_eq!(run.sia.state(), SiaState::Safe);
-    assert_eq!(xyz(&out.goal.unwrap().1), [0.5, 0.2, resting.translation.z + params.lift_m]);
+    assert_eq!(
+        xyz(&out.goal.unwrap().1),
+        [0.5, 0.2, resting.translation.z + params.lift_m]
+    );
     assert_eq!(run.sia.stats().collisions, 0);
     match run.sia.stats().records[0].result {
-        Some(AttemptResult::OutOfTolerance { xy_error_m, z_error_m }) => {
+        Some(AttemptResult::OutOfTolerance {
+            xy_error_m,
+            z_error_m,
+        }) => {
             assert_eq!(xy_error_m, 0.0);
             assert!((z_error_m - 2.0 * params.z_tolerance_m).abs() < 1e-15);
         }
@@ -363,7 +439,10 @@ fn out_of_tolerance_is_a_failed_attempt_without_collision() {
     assert_eq!(
         out.actions,
         vec![
-            Action::ReportFailure { pose: x_hat(), outcome: AttemptOutcome::Collision },
+            Action::ReportFailure {
+                pose: x_hat(),
+                outcome: AttemptOutcome::Collision
+            },
             Action::RequestProposal
         ]
     );
@@ -389,11 +468,17 @@ fn infeasible_plan_fails_the_attempt_and_realigns_from_here() {
     assert_eq!(
         out.actions,
         vec![
-            Action::ReportFailure { pose: x_hat(), outcome: AttemptOutcome::Infeasible },
+            Action::ReportFailure {
+                pose: x_hat(),
+                outcome: AttemptOutcome::Infeasible
+            },
             Action::RequestProposal
         ]
     );
-    assert_eq!(run.attempts_events(), vec![(1, AttemptOutcome::Infeasible, 0.0)]);
+    assert_eq!(
+        run.attempts_events(),
+        vec![(1, AttemptOutcome::Infeasible, 0.0)]
+    );
     assert_eq!(run.sia.stats().infeasible, 1);
     let x2 = at(0.5, 0.2005, 0.1);
     let out = run.propose(x2, 0.8);
@@ -409,21 +494,32 @@ fn infeasible_lift_gives_up() {
     let out = run.step(SiaInput::PlanInfeasible);
     assert_eq!(
         run.sia.outcome(),
-        Some(SiaOutcome::GaveUp { reason: GiveUpReason::LiftInfeasible })
+        Some(SiaOutcome::GaveUp {
+            reason: GiveUpReason::LiftInfeasible
+        })
     );
     assert_eq!(
         out.actions,
-        vec![Action::ReportFailure { pose: x_hat(), outcome: AttemptOutcome::Collision }]
+        vec![Action::ReportFailure {
+            pose: x_hat(),
+            outcome: AttemptOutcome::Collision
+        }]
     );
 }
 
 #[test]
 fn misuse_is_an_error_and_changes_nothing() {
     let mut sia = Sia::new(SiaParams::default(), 0.05).unwrap();
-    let proposal = SiaInput::Proposal { pose: x_hat(), success_probability: 0.9 };
+    let proposal = SiaInput::Proposal {
+        pose: x_hat(),
+        success_probability: 0.9,
+    };
     assert_eq!(
         sia.step(proposal),
-        Err(SiaError::UnexpectedInput { input: "proposal", state: "init" })
+        Err(SiaError::UnexpectedInput {
+            input: "proposal",
+            state: "init"
+        })
     );
     assert!(sia.step(SiaInput::PlanInfeasible).is_err());
     let tick = |time_s| SiaInput::Tick {
@@ -434,9 +530,21 @@ fn misuse_is_an_error_and_changes_nothing() {
     };
     sia.step(tick(1.0)).unwrap();
     assert!(matches!(sia.step(tick(0.5)), Err(SiaError::Time { .. })));
-    assert!(matches!(sia.step(tick(f64::NAN)), Err(SiaError::Time { .. })));
+    assert!(matches!(
+        sia.step(tick(f64::NAN)),
+        Err(SiaError::Time { .. })
+    ));
     assert!(sia.awaiting_proposal());
     assert_eq!(sia.state(), SiaState::Init);
     assert!(Sia::new(SiaParams::default(), 1.5).is_err());
-    assert!(Sia::new(SiaParams { lift_m: -0.01, ..SiaParams::default() }, 0.1).is_err());
+    assert!(
+        Sia::new(
+            SiaParams {
+                lift_m: -0.01,
+                ..SiaParams::default()
+            },
+            0.1
+        )
+        .is_err()
+    );
 }

@@ -483,7 +483,3 @@ impl Sia {
         });
     }
 }
-
-#[cfg(test)]
-#[path = "agent_tests.rs"]
-mod tests;

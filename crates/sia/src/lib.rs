@@ -5,6 +5,8 @@ mod error;
 mod io;
 mod state;
 mod stats;
+#[cfg(test)]
+mod tests;
 
 pub use agent::{Sia, is_collision};
 pub use error::SiaError;

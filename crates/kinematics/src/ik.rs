@@ -195,11 +195,10 @@ impl UrKinematics {
     }
 
     /// The closed-form solution (standard UR DH layout) of `world_from_tool`, angles in
-    /// (-pi, pi] before wrapping. `free_q6_rad` is used where `q6` is undetermined.
+    /// (-pi, pi] before wrapping. `free_q6_rad` is tried first where `q6` is undetermined.
     fn raw_branches(&self, world_from_tool: &Pose, free_q6_rad: f64) -> Vec<RawBranch> {
         let options = &self.ik_options;
         let dh = &self.form.dh;
-        let joints = &self.chain.joints;
         // DH frame 0 to DH frame 6 (the last wrist link).
         let t: Isometry3<f64> = self.form.world_from_dh0.inverse()
             * world_from_tool
@@ -213,7 +212,7 @@ impl UrKinematics {
         let p05 = p - dh.d6_m * z6;
         let radius_m = p05.x.hypot(p05.y);
         let d4 = dh.d4_m;
-        if radius_m < d4.abs() - options.reach_slack_m || !radius_m.is_finite() {
+        if !(radius_m >= d4.abs() - options.reach_slack_m) {
             return Vec::new();
         }
         let h = (radius_m * radius_m - d4 * d4).max(0.0).sqrt();
@@ -221,10 +220,9 @@ impl UrKinematics {
         let shoulder_singular = h < options.shoulder_singular_m;
         let q1_choices: &[f64] = if shoulder_singular { &[1.0] } else { &[1.0, -1.0] };
 
-        let to_wrist_root = Translation3::new(0.0, 0.0, dh.d1_m);
         let mut out = Vec::with_capacity(8);
         for &shoulder_sign in q1_choices {
-            let q1 = psi + d4.atan2(shoulder_sign * h);
+            let q1 = wrap_pi(psi + d4.atan2(shoulder_sign * h));
             let (s1, c1) = q1.sin_cos();
             // Axis 2 (z1 = (s1, -c1, 0)) seen from frame 6: (c6 s5, -s6 s5, c5).
             let x = r[(0, 0)] * s1 - r[(1, 0)] * c1;
@@ -232,57 +230,82 @@ impl UrKinematics {
             let c5 = r[(0, 2)] * s1 - r[(1, 2)] * c1;
             let s5_abs = x.hypot(y);
             let wrist_singular = s5_abs < options.wrist_singular_sin;
-            let q5_choices: &[f64] = if s5_abs == 0.0 { &[1.0] } else { &[1.0, -1.0] };
+            let wrist_exact = s5_abs < 1e-12;
+            let q5_choices: &[f64] = if wrist_exact { &[1.0] } else { &[1.0, -1.0] };
             for &wrist_sign in q5_choices {
                 let q5 = (wrist_sign * s5_abs).atan2(c5);
-                let q6 = if s5_abs < 1e-12 {
-                    free_q6_rad
+                if wrist_exact {
+                    // Axes 2, 3, 4 and 6 are parallel: only q6 + q2 + q3 + q4 is fixed, and
+                    // the arm's reach depends on the split. Try the free value first, then
+                    // a scan of the circle.
+                    let scan = (0..16).map(|k| free_q6_rad + f64::from(k) * std::f64::consts::TAU / 16.0);
+                    for q6 in scan {
+                        let before = out.len();
+                        self.push_arm(&t, [q1, q5, wrap_pi(q6)], shoulder_singular, true, &mut out);
+                        if out.len() > before {
+                            break;
+                        }
+                    }
                 } else {
-                    (-wrist_sign * y).atan2(wrist_sign * x)
-                };
-                // Rz(q2) O3 Rz(q3) O4 Rz(q4): translation (a2 c2 + a3 c23, a2 s2 + a3 s23, d4).
-                let head = to_wrist_root * rot_z(q1) * joints[1].parent_from_joint;
-                let tail = joints[4].parent_from_joint
-                    * rot_z(q5)
-                    * joints[5].parent_from_joint
-                    * rot_z(q6);
-                let m = head.inverse() * t * tail.inverse();
-                let (px, py) = (m.translation.vector.x, m.translation.vector.y);
-                let m_r = m.rotation.to_rotation_matrix();
-                let q234 = m_r[(1, 0)].atan2(m_r[(0, 0)]);
-                let (a2, a3) = (dh.a2_m, dh.a3_m);
-                let reach = px.hypot(py);
-                if reach > a2.abs() + a3.abs() + options.reach_slack_m
-                    || reach < (a2.abs() - a3.abs()).abs() - options.reach_slack_m
-                {
-                    continue;
-                }
-                let c3 = ((reach * reach - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)).clamp(-1.0, 1.0);
-                let s3_abs = (1.0 - c3 * c3).max(0.0).sqrt();
-                let elbow_singular = s3_abs < options.elbow_singular_sin;
-                let q3_choices: &[f64] = if s3_abs == 0.0 { &[1.0] } else { &[1.0, -1.0] };
-                for &elbow_sign in q3_choices {
-                    let s3 = elbow_sign * s3_abs;
-                    let q3 = s3.atan2(c3);
-                    let q2 = wrap_pi(py.atan2(px) - (a3 * s3).atan2(a2 + a3 * c3));
-                    let q4 = wrap_pi(q234 - q2 - q3);
-                    let singularity = if wrist_singular {
-                        Some(Singularity::Wrist)
-                    } else if shoulder_singular {
-                        Some(Singularity::Shoulder)
-                    } else if elbow_singular {
-                        Some(Singularity::Elbow)
-                    } else {
-                        None
-                    };
-                    out.push(RawBranch {
-                        q_rad: [wrap_pi(q1), q2, q3, q4, q5, q6],
-                        singularity,
-                    });
+                    let q6 = (-wrist_sign * y).atan2(wrist_sign * x);
+                    self.push_arm(&t, [q1, q5, q6], shoulder_singular, wrist_singular, &mut out);
                 }
             }
         }
         out
+    }
+
+    /// Solves q2, q3, q4 (the planar arm) for given q1, q5, q6 and pushes the (up to two)
+    /// branches: `Rz(q2) O3 Rz(q3) O4 Rz(q4)` has translation
+    /// `(a2 c2 + a3 c23, a2 s2 + a3 s23, d4)` and rotation `Rz(q2 + q3 + q4)`.
+    fn push_arm(
+        &self,
+        t: &Isometry3<f64>,
+        [q1, q5, q6]: [f64; 3],
+        shoulder_singular: bool,
+        wrist_singular: bool,
+        out: &mut Vec<RawBranch>,
+    ) {
+        let options = &self.ik_options;
+        let dh = &self.form.dh;
+        let joints = &self.chain.joints;
+        let head = Translation3::new(0.0, 0.0, dh.d1_m) * rot_z(q1) * joints[1].parent_from_joint;
+        let tail =
+            joints[4].parent_from_joint * rot_z(q5) * joints[5].parent_from_joint * rot_z(q6);
+        let m = head.inverse() * t * tail.inverse();
+        let (px, py) = (m.translation.vector.x, m.translation.vector.y);
+        let m_r = m.rotation.to_rotation_matrix();
+        let q234 = m_r[(1, 0)].atan2(m_r[(0, 0)]);
+        let (a2, a3) = (dh.a2_m, dh.a3_m);
+        let reach = px.hypot(py);
+        if !(reach <= a2.abs() + a3.abs() + options.reach_slack_m
+            && reach >= (a2.abs() - a3.abs()).abs() - options.reach_slack_m)
+        {
+            return;
+        }
+        let c3 = ((reach * reach - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)).clamp(-1.0, 1.0);
+        let s3_abs = (1.0 - c3 * c3).max(0.0).sqrt();
+        let elbow_singular = s3_abs < options.elbow_singular_sin;
+        let q3_choices: &[f64] = if s3_abs == 0.0 { &[1.0] } else { &[1.0, -1.0] };
+        let singularity = if wrist_singular {
+            Some(Singularity::Wrist)
+        } else if shoulder_singular {
+            Some(Singularity::Shoulder)
+        } else if elbow_singular {
+            Some(Singularity::Elbow)
+        } else {
+            None
+        };
+        for &elbow_sign in q3_choices {
+            let s3 = elbow_sign * s3_abs;
+            let q3 = s3.atan2(c3);
+            let q2 = wrap_pi(py.atan2(px) - (a3 * s3).atan2(a2 + a3 * c3));
+            let q4 = wrap_pi(q234 - q2 - q3);
+            out.push(RawBranch {
+                q_rad: [q1, q2, q3, q4, q5, q6],
+                singularity,
+            });
+        }
     }
 }
 

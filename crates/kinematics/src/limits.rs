@@ -114,8 +114,11 @@ mod tests {
     #[test]
     fn wrap_picks_the_multiple_nearest_the_target() {
         let l = two_pi_limits();
-        let w = l.wrap_near(0, 0.5, 6.0).unwrap();
-        assert!((w - (0.5 + TAU)).abs() < 1e-15);
+        let w = l.wrap_near(0, -0.5, 5.0).unwrap();
+        assert!((w - (TAU - 0.5)).abs() < 1e-15);
+        // 0.5 + 2 pi would be nearer 6.5 but is past the upper limit.
+        let w = l.wrap_near(0, 0.5, 6.5).unwrap();
+        assert!((w - 0.5).abs() < 1e-15);
         let w = l.wrap_near(0, 0.5, -3.0).unwrap();
         assert!((w - (0.5 - TAU)).abs() < 1e-15);
         let w = l.wrap_near(0, 0.5 + 2.0 * TAU, 0.0).unwrap();

@@ -1,0 +1,3 @@
+//! Control-loop jitter over loopback (placeholder until the backend lands).
+
+fn main() {}

@@ -1,0 +1,5 @@
+//! The RTDE v2 wire format: data types, packages, framing. Decoding never panics.
+
+pub mod frame;
+pub mod package;
+pub mod types;

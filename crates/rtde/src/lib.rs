@@ -1,0 +1,17 @@
+#![doc = include_str!("../README.md")]
+
+pub mod codec;
+pub mod error;
+pub mod program;
+pub mod recipe;
+pub mod variables;
+
+pub use codec::frame::FrameReader;
+pub use codec::package::{
+    ControllerVersion, DataPackage, Direction, FieldType, MessageLevel, Package, SetupReply,
+    TextMessage,
+};
+pub use codec::types::{DataType, Value};
+pub use error::RtdeError;
+pub use program::ControlProgram;
+pub use recipe::Recipe;

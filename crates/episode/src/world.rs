@@ -1,0 +1,103 @@
+//! The twin's hidden truth of one episode, drawn from the scenario and a seed.
+
+use nalgebra::Vector2;
+use pintwin_core::{DefectPrior, PinDefects, Pose, WorldTruth};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+use crate::{DefectSource, Scenario, TaskSite};
+
+/// A seed for one stream of a run, mixed from the run's seed and stream indices (SplitMix64
+/// finaliser), so that streams are independent and reproducible whatever runs in parallel.
+pub fn derive_seed(seed: u64, stream: &[u64]) -> u64 {
+    let mut h = seed ^ 0x9E37_79B9_7F4A_7C15;
+    for &s in stream {
+        h = mix(h ^ mix(s.wrapping_add(0x632B_E59B_D9B4_E019)));
+    }
+    mix(h)
+}
+
+fn mix(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// Draws the truth at `site`: the perception error (fixed plus sampled) moves the true board
+/// away from the perceived one; pins are bent as the scenario says.
+pub fn sample_world(scenario: &Scenario, site: &TaskSite, seed: u64) -> WorldTruth {
+    let mut rng = ChaCha8Rng::seed_from_u64(derive_seed(seed, &[1, site.index as u64]));
+    let w = &scenario.world;
+    let mut err = Vector2::from(w.perception_error_m);
+    for i in 0..2 {
+        let sigma = w.perception_sigma_m[i];
+        if sigma > 0.0 {
+            if let Ok(n) = Normal::new(0.0, sigma) {
+                err[i] += n.sample(&mut rng);
+            }
+        }
+    }
+    let mut task = scenario.perceived_task(site);
+    task.nominal_pose = Pose::translation(err.x, err.y, 0.0) * task.perceived_pose;
+
+    let n = scenario.component.pin_count();
+    let mut defects = match w.defects {
+        DefectSource::Listed => PinDefects::none(n),
+        DefectSource::Prior => sample_defects(&scenario.component.defect_prior, n, &mut rng),
+    };
+    for b in &w.bent_pins {
+        if let Some(o) = defects.tip_offsets_m.get_mut(b.pin) {
+            *o = Vector2::from(b.tip_offset_m);
+        }
+    }
+    WorldTruth { task, defects }
+}
+
+/// Draws defects from `prior`: each pin bent with its probability, in a uniform direction, by a
+/// uniform distance up to `max_bend_m`.
+pub fn sample_defects(prior: &DefectPrior, pin_count: usize, rng: &mut impl Rng) -> PinDefects {
+    let tip_offsets_m = (0..pin_count)
+        .map(|_| {
+            let bent = rng.random::<f64>() < prior.bent_probability;
+            let angle = rng.random::<f64>() * std::f64::consts::TAU;
+            let r = rng.random::<f64>() * prior.max_bend_m;
+            if bent {
+                Vector2::new(r * angle.cos(), r * angle.sin())
+            } else {
+                Vector2::zeros()
+            }
+        })
+        .collect();
+    PinDefects { tip_offsets_m }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn derived_seeds_differ_per_stream_and_repeat() {
+        let a = derive_seed(7, &[0, 1]);
+        assert_eq!(a, derive_seed(7, &[0, 1]));
+        assert_ne!(a, derive_seed(7, &[1, 0]));
+        assert_ne!(a, derive_seed(8, &[0, 1]));
+    }
+
+    #[test]
+    fn prior_defects_follow_the_prior() {
+        let prior = DefectPrior {
+            bent_probability: 0.25,
+            max_bend_m: 0.0003,
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut bent = 0;
+        for _ in 0..1000 {
+            let d = sample_defects(&prior, 8, &mut rng);
+            assert!(d.tip_offsets_m.iter().all(|o| o.norm() <= 0.0003 + 1e-15));
+            bent += d.bent_count(0.0);
+        }
+        let rate = bent as f64 / 8000.0;
+        assert!((rate - 0.25).abs() < 0.03, "{rate}");
+    }
+}

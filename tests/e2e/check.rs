@@ -1,0 +1,252 @@
+//! `pintwin check`: every shipped scenario passes; bad ones fail with exit code 2 and a message
+//! naming the file, the key and what was expected, without a panic.
+
+use std::io::Write;
+
+use crate::common::{pintwin, root, scenario_files};
+
+#[test]
+fn every_shipped_scenario_is_valid() {
+    let files = scenario_files();
+    assert!(files.len() >= 3, "scenarios/ holds {} files", files.len());
+    for f in files {
+        let out = pintwin(&["check", f.to_str().unwrap()]);
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            f.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
+
+#[test]
+fn print_defaults_is_a_valid_scenario() {
+    let out = pintwin(&["--print-defaults"]);
+    assert!(out.status.success());
+    let dir = root().join("scenarios");
+    let mut f = tempfile::Builder::new()
+        .suffix(".toml")
+        .tempfile_in(&dir)
+        .unwrap();
+    f.write_all(&out.stdout).unwrap();
+    let check = pintwin(&["check", f.path().to_str().unwrap()]);
+    assert!(
+        check.status.success(),
+        "{}",
+        String::from_utf8_lossy(&check.stderr)
+    );
+}
+
+/// A valid scenario body whose asset paths point into `assets/` from a temp dir.
+fn base() -> String {
+    let assets = root().join("assets");
+    format!(
+        r#"name = "bad"
+[task]
+component = "{c}"
+board = "{b}"
+perceived_board_xyz_m = [0.0, -0.7, 0.05]
+"#,
+        c = assets.join("components/dip8-socket.toml").display(),
+        b = assets.join("boards/dip8-board-1mm.toml").display(),
+    )
+}
+
+/// Writes `text` (and optional asset files) into a temp dir and runs `pintwin check` on it.
+fn check_text(text: &str, extra: &[(&str, &str)]) -> (i32, String) {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, body) in extra {
+        std::fs::write(dir.path().join(name), body).unwrap();
+    }
+    let path = dir.path().join("scenario.toml");
+    std::fs::write(&path, text).unwrap();
+    let out = pintwin(&["check", path.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "panic: {stderr}");
+    (out.status.code().unwrap_or(-1), stderr)
+}
+
+fn socket_with(field: &str, value: &str) -> String {
+    let text = std::fs::read_to_string(root().join("assets/components/dip8-socket.toml")).unwrap();
+    text.lines()
+        .map(|l| {
+            if l.starts_with(&format!("{field} =")) {
+                format!("{field} = {value}")
+            } else {
+                l.to_owned()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn with_socket(text: &str) -> String {
+    let assets = root().join("assets");
+    text.replace(
+        &assets
+            .join("components/dip8-socket.toml")
+            .display()
+            .to_string(),
+        "socket.toml",
+    )
+}
+
+#[test]
+fn bad_scenarios_are_rejected_with_file_key_and_expectation() {
+    // (what, scenario text, extra files, words the message must hold)
+    let b = base();
+    let cases: Vec<(&str, String, Vec<(&str, String)>, Vec<&str>)> = vec![
+        (
+            "unknown key",
+            format!("{b}speed = 3\n"),
+            vec![],
+            vec!["unknown field", "speed"],
+        ),
+        (
+            "unknown key in a section",
+            format!("{b}[sia]\ndz = 0.01\n"),
+            vec![],
+            vec!["unknown field", "dz"],
+        ),
+        (
+            "wrong type",
+            format!("{b}[sia]\ndz_m = \"high\"\n"),
+            vec![],
+            vec!["dz_m", "expected f64"],
+        ),
+        (
+            "missing key",
+            b.replace("perceived_board_xyz_m = [0.0, -0.7, 0.05]\n", ""),
+            vec![],
+            vec!["missing field", "perceived_board_xyz_m"],
+        ),
+        (
+            "missing asset",
+            b.replace("dip8-socket.toml", "no-such-socket.toml"),
+            vec![],
+            vec!["no-such-socket.toml", "cannot read"],
+        ),
+        (
+            "negative length",
+            with_socket(&b),
+            vec![("socket.toml", socket_with("pin_length_m", "-0.003"))],
+            vec!["socket.toml", "component.pin_length_m", "> 0"],
+        ),
+        (
+            "pin wider than hole",
+            with_socket(&b),
+            vec![("socket.toml", socket_with("pin_diameter_m", "0.0012"))],
+            vec!["pin_diameter_m", "hole_diameter_m"],
+        ),
+        (
+            "NaN",
+            format!("{b}[occt.insertion]\nv_q = nan\n"),
+            vec![],
+            vec!["occt.insertion.v_q", "NaN"],
+        ),
+        (
+            "out-of-range parameter",
+            format!("{b}[occt.insertion]\nv_s = 150.0\n"),
+            vec![],
+            vec!["occt.insertion.v_s", "[90, 110]"],
+        ),
+        (
+            "empty pin grid",
+            with_socket(&b),
+            vec![("socket.toml", socket_with("pin_columns", "0"))],
+            vec!["component.pin_columns", "at least 1"],
+        ),
+        (
+            "elite larger than population",
+            format!("{b}[pim]\nn_pop = 10\nn_elite = 20\n"),
+            vec![],
+            vec!["pim.n_elite", "n_pop"],
+        ),
+        (
+            "integer parameter given a fraction",
+            format!("{b}[pim]\nn_smp = 10.5\n"),
+            vec![],
+            vec!["n_smp", "expected u32"],
+        ),
+        (
+            "pitch mismatch",
+            with_socket(&b),
+            vec![("socket.toml", socket_with("pitch_x_m", "0.002"))],
+            vec!["component.pitch_x_m", "board.pitch_x_m"],
+        ),
+        (
+            "bent pin index out of range",
+            format!("{b}[world]\nbent_pins = [{{ pin = 8, tip_offset_m = [0.0003, 0.0] }}]\n"),
+            vec![],
+            vec!["world.bent_pins[0].pin", "below 8"],
+        ),
+        (
+            "insertion deeper than the pins",
+            b.replace(
+                "perceived_board_xyz_m",
+                "insertion_depth_m = 0.01\nperceived_board_xyz_m",
+            ),
+            vec![],
+            vec!["task.insertion_depth_m", "pin length"],
+        ),
+        (
+            "negative perception sigma",
+            format!("{b}[world]\nperception_sigma_m = [-0.0001, 0.0]\n"),
+            vec![],
+            vec!["world.perception_sigma_m[0]", "within"],
+        ),
+        (
+            "zero stiffness",
+            with_socket(&b),
+            vec![(
+                "socket.toml",
+                socket_with("pin_bending_stiffness_n_per_m", "0.0"),
+            )],
+            vec!["pin_bending_stiffness_n_per_m", "> 0"],
+        ),
+        (
+            "workspace box inside out",
+            format!(
+                "{b}[safety]\nworkspace_min_m = [0.0, 0.0, 1.0]\nworkspace_max_m = [1.0, 1.0, 0.5]\n"
+            ),
+            vec![],
+            vec!["safety.workspace_min_m[2]", "workspace_max_m"],
+        ),
+        (
+            "empty batch",
+            format!("{b}[batch]\ncount = 0\ncolumns = 1\nspacing_m = [0.02, 0.0]\n"),
+            vec![],
+            vec!["batch.count", "within [1"],
+        ),
+        (
+            "physics step too coarse",
+            format!("{b}[twin]\nphysics_dt_s = 0.02\n"),
+            vec![],
+            vec!["twin.physics_dt_s", "within"],
+        ),
+        (
+            "unknown proposer",
+            format!("{b}[pim]\nproposer = \"oracle\"\n"),
+            vec![],
+            vec!["proposer", "unknown variant"],
+        ),
+        (
+            "not TOML at all",
+            "[task\ncomponent = ".to_owned(),
+            vec![],
+            vec!["scenario.toml", "TOML parse error"],
+        ),
+    ];
+    assert!(cases.len() >= 15);
+    for (what, text, extra, words) in &cases {
+        let extra: Vec<(&str, &str)> = extra.iter().map(|(n, t)| (*n, t.as_str())).collect();
+        let (code, msg) = check_text(text, &extra);
+        assert_eq!(code, 2, "{what}: exit code {code}, message: {msg}");
+        for w in words {
+            assert!(msg.contains(w), "{what}: message lacks `{w}`: {msg}");
+        }
+        let names_file = msg.contains("scenario.toml") || msg.contains("socket.toml");
+        assert!(names_file, "{what}: message names no file: {msg}");
+    }
+}

@@ -1,0 +1,4 @@
+//! End-to-end tests of the `pintwin` binary over the files in `scenarios/` and `assets/`.
+
+mod check;
+mod common;

@@ -1,0 +1,2 @@
+//! Benches of the twin (target: 50x real time).
+fn main() {}

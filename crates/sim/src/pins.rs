@@ -1,0 +1,94 @@
+//! The compliant pins: each pin a body on a spherical joint at its root, held at its rest
+//! shape by an implicit angular spring of stiffness `k L^2` (so a lateral tip force F moves the
+//! tip by F / k), and bent for good when its elastic tip force passes the damage threshold.
+
+use nalgebra::{UnitQuaternion, Vector2, Vector3};
+use rapier3d_f64::prelude::{MultibodyJoint, RigidBodyHandle};
+
+/// One pin of the socket.
+#[derive(Debug, Clone)]
+pub(crate) struct Pin {
+    /// The pin's rigid body (a multibody link).
+    pub(crate) body: RigidBodyHandle,
+    /// Its link id in the multibody.
+    pub(crate) link_id: usize,
+    /// Index of its first degree of freedom in the multibody.
+    pub(crate) dof: usize,
+    /// Root position in the tool frame (the straight pin's XY).
+    pub(crate) root_in_tool: Vector2<f64>,
+    /// Length below the body (m).
+    pub(crate) length_m: f64,
+    /// The manufacturing bend: rotation of the joint frame from the tool frame.
+    pub(crate) bend: UnitQuaternion<f64>,
+    /// Angular stiffness k L^2 (N m / rad).
+    pub(crate) k_theta_nm_per_rad: f64,
+    /// Lateral tip force above which the pin yields (N).
+    pub(crate) damage_force_n: f64,
+    /// Whether the pin has yielded.
+    pub(crate) damaged: bool,
+    /// Largest elastic tip force seen (N).
+    pub(crate) peak_force_n: f64,
+}
+
+impl Pin {
+    /// A straight-from-the-factory pin (its bend from the defects).
+    pub(crate) fn new(
+        body: RigidBodyHandle,
+        root_in_tool: Vector2<f64>,
+        length_m: f64,
+        bend: UnitQuaternion<f64>,
+        k_theta_nm_per_rad: f64,
+        damage_force_n: f64,
+    ) -> Self {
+        Self {
+            body,
+            link_id: 0,
+            dof: 0,
+            root_in_tool,
+            length_m,
+            bend,
+            k_theta_nm_per_rad,
+            damage_force_n,
+            damaged: false,
+            peak_force_n: 0.0,
+        }
+    }
+
+    /// The elastic rotation (joint coordinates minus spring rest) about the joint frame's X, Y.
+    fn elastic(joint: &MultibodyJoint) -> Vector2<f64> {
+        let c = joint.coords();
+        Vector2::new(c[3] - joint.spring(3).1, c[4] - joint.spring(4).1)
+    }
+
+    /// The elastic tip force (N) the joint's deflection implies.
+    pub(crate) fn elastic_force_n(&self, joint: &MultibodyJoint) -> f64 {
+        self.k_theta_nm_per_rad * Self::elastic(joint).norm() / self.length_m
+    }
+
+    /// Yields the pin if its elastic force passes the threshold: the rest shape moves toward
+    /// the deflected one until the force is back at the threshold.
+    pub(crate) fn plastic_update(&mut self, joint: &mut MultibodyJoint) {
+        let force = self.elastic_force_n(joint);
+        self.peak_force_n = self.peak_force_n.max(force);
+        if force > self.damage_force_n {
+            let e = Self::elastic(joint);
+            let shift = e * (1.0 - self.damage_force_n / force);
+            let k = self.k_theta_nm_per_rad;
+            let (_, r3) = joint.spring(3);
+            let (_, r4) = joint.spring(4);
+            joint.set_spring(3, k, r3 + shift.x);
+            joint.set_spring(4, k, r4 + shift.y);
+            self.damaged = true;
+        }
+    }
+
+    /// The unloaded tip offset from the straight position, in the tool frame (m): the
+    /// manufacturing bend plus any permanent set.
+    pub(crate) fn rest_tip_offset_in_tool(&self, joint: &MultibodyJoint) -> Vector2<f64> {
+        let rest = Vector3::new(joint.spring(3).1, joint.spring(4).1, 0.0);
+        let tip = self.bend
+            * UnitQuaternion::from_scaled_axis(rest)
+            * Vector3::new(0.0, 0.0, -self.length_m);
+        Vector2::new(tip.x, tip.y)
+    }
+}

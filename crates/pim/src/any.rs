@@ -1,0 +1,69 @@
+//! A proposer chosen at run time by [`pintwin_core::ProposerKind`], without boxing.
+
+use nalgebra::Vector2;
+use pintwin_core::{BoardSpec, ComponentSpec, PimParams, ProposerKind};
+
+use crate::{GoalProposer, Pim, PimError, PimOptions, Proposal, RandomBaseline};
+
+/// The PIM or the random baseline, as `params.proposer` says.
+#[derive(Debug, Clone)]
+pub enum Proposer {
+    /// The probabilistic inference module.
+    Pim(Box<Pim>),
+    /// The random baseline.
+    Random(RandomBaseline),
+}
+
+impl Proposer {
+    /// The proposer `params.proposer` names, for `component` in `board`, seeded.
+    pub fn new(
+        component: &ComponentSpec,
+        board: &BoardSpec,
+        params: &PimParams,
+        seed: u64,
+    ) -> Result<Self, PimError> {
+        Self::with_options(component, board, params, PimOptions::default(), seed)
+    }
+
+    /// The same, with explicit PIM options (the baseline ignores them).
+    pub fn with_options(
+        component: &ComponentSpec,
+        board: &BoardSpec,
+        params: &PimParams,
+        options: PimOptions,
+        seed: u64,
+    ) -> Result<Self, PimError> {
+        Ok(match params.proposer {
+            ProposerKind::Pim => {
+                Self::Pim(Box::new(Pim::with_options(component, board, params, options, seed)?))
+            }
+            ProposerKind::Random => {
+                params.validate("pim")?;
+                Self::Random(RandomBaseline::new(params, seed))
+            }
+        })
+    }
+}
+
+impl GoalProposer for Proposer {
+    fn propose(&mut self) -> Proposal {
+        match self {
+            Self::Pim(p) => p.propose(),
+            Self::Random(r) => r.propose(),
+        }
+    }
+
+    fn report_failure(&mut self, offset_xy_m: Vector2<f64>) {
+        match self {
+            Self::Pim(p) => p.report_failure(offset_xy_m),
+            Self::Random(r) => r.report_failure(offset_xy_m),
+        }
+    }
+
+    fn compute_checks(&self) -> u64 {
+        match self {
+            Self::Pim(p) => p.compute_checks(),
+            Self::Random(r) => r.compute_checks(),
+        }
+    }
+}

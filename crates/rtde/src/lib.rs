@@ -1,7 +1,9 @@
 #![doc = include_str!("../README.md")]
 
+pub mod client;
 pub mod codec;
 pub mod error;
+mod link;
 pub mod program;
 pub mod recipe;
 pub mod variables;
@@ -15,3 +17,6 @@ pub use codec::types::{DataType, Value};
 pub use error::RtdeError;
 pub use program::ControlProgram;
 pub use recipe::Recipe;
+pub use client::arm::{DryRunEntry, StreamStats, UrRtdeArm};
+pub use client::options::{RtdeOptions, RunMode, ServoParams};
+pub use client::state::ControllerState;

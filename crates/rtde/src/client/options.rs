@@ -1,0 +1,83 @@
+//! Options of the `UrRtdeArm` backend.
+
+use std::time::Duration;
+
+use pintwin_core::Pose;
+
+/// Whether the backend moves the arm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RunMode {
+    /// Sends the control program and streams setpoints.
+    #[default]
+    Live,
+    /// Streams state only: no input recipe, no program, no setpoint; commands are logged.
+    DryRun,
+}
+
+/// servoj parameters of the control program.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ServoParams {
+    /// Lookahead time (s), 0.03..0.2; default 0.1.
+    pub lookahead_time_s: f64,
+    /// Gain, 100..2000; default 300.
+    pub gain: f64,
+    /// Deceleration of `stopj` when the backend stops the arm (rad/s^2); default 4.
+    pub stop_deceleration_rad_s2: f64,
+}
+
+impl Default for ServoParams {
+    fn default() -> Self {
+        Self {
+            lookahead_time_s: 0.1,
+            gain: 300.0,
+            stop_deceleration_rad_s2: 4.0,
+        }
+    }
+}
+
+/// How `UrRtdeArm::connect` talks to the controller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RtdeOptions {
+    /// Port of the interface the control program is sent to; default 30002 (secondary).
+    pub script_port: u16,
+    /// Output frequency (Hz); `None` = the controller's maximum (125 CB3, 500 e-series).
+    pub frequency_hz: Option<f64>,
+    /// TCP connect timeout; default 2 s.
+    pub connect_timeout: Duration,
+    /// Time allowed for each handshake reply; default 2 s.
+    pub reply_timeout: Duration,
+    /// Time allowed for the control program to report that it runs; default 5 s.
+    pub program_start_timeout: Duration,
+    /// A data package missing for this many controller periods after a cycle's inputs were
+    /// sent is a stalled stream; default 2.
+    pub stall_timeout_periods: f64,
+    /// The control program's watchdog: it stops the arm when the watchdog register is not
+    /// updated at this frequency (Hz); default 10.
+    pub watchdog_min_frequency_hz: f64,
+    /// Live or dry run; default live.
+    pub mode: RunMode,
+    /// The tool frame in the flange frame, set on the controller with `set_tcp`; default identity.
+    pub flange_from_tool: Pose,
+    /// The robot base in the world frame; default identity (world origin at the base).
+    pub world_from_base: Pose,
+    /// servoj parameters.
+    pub servo: ServoParams,
+}
+
+impl Default for RtdeOptions {
+    fn default() -> Self {
+        Self {
+            script_port: 30002,
+            frequency_hz: None,
+            connect_timeout: Duration::from_secs(2),
+            reply_timeout: Duration::from_secs(2),
+            program_start_timeout: Duration::from_secs(5),
+            stall_timeout_periods: 2.0,
+            watchdog_min_frequency_hz: 10.0,
+            mode: RunMode::Live,
+            flange_from_tool: Pose::identity(),
+            world_from_base: Pose::identity(),
+            servo: ServoParams::default(),
+        }
+    }
+}

@@ -1,0 +1,20 @@
+#![doc = include_str!("../README.md")]
+
+mod blueprint;
+mod convert;
+pub mod decode;
+mod error;
+mod observer;
+mod options;
+mod paths;
+mod robot;
+mod scene;
+pub mod synthetic;
+mod ticks;
+mod training;
+
+pub use error::VizError;
+pub use observer::{RrdObserver, SIA_STATES};
+pub use options::RrdOptions;
+pub use paths::{ITERATION, SIM_TIME, TICK};
+pub use scene::FeasibleRegion;

@@ -209,7 +209,9 @@ pub enum RtdeError {
         name: &'static str,
     },
     /// The control program is not running (stopped, paused or replaced).
-    #[error("control program not running: runtime_state {runtime_state}, token {token} (expected {expected_token})")]
+    #[error(
+        "control program not running: runtime_state {runtime_state}, token {token} (expected {expected_token})"
+    )]
     ProgramStopped {
         /// The reported runtime state.
         runtime_state: u32,

@@ -2,21 +2,25 @@
 
 pub mod client;
 pub mod codec;
+pub mod controller;
 pub mod error;
 mod link;
 pub mod program;
 pub mod recipe;
 pub mod variables;
 
+pub use client::arm::{DryRunEntry, StreamStats, UrRtdeArm};
+pub use client::options::{RtdeOptions, RunMode, ServoParams};
+pub use client::state::ControllerState;
 pub use codec::frame::FrameReader;
 pub use codec::package::{
     ControllerVersion, DataPackage, Direction, FieldType, MessageLevel, Package, SetupReply,
     TextMessage,
 };
 pub use codec::types::{DataType, Value};
+pub use controller::faults::FaultInjector;
+pub use controller::options::{Pacing, VcOptions};
+pub use controller::{VcHandle, VcStats, VirtualController};
 pub use error::RtdeError;
 pub use program::ControlProgram;
 pub use recipe::Recipe;
-pub use client::arm::{DryRunEntry, StreamStats, UrRtdeArm};
-pub use client::options::{RtdeOptions, RunMode, ServoParams};
-pub use client::state::ControllerState;

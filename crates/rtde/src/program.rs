@@ -261,7 +261,10 @@ mod tests {
 
     #[test]
     fn other_scripts_are_not_recognised() {
-        assert_eq!(ControlProgram::recognise("def f():\n  movej([0,0,0,0,0,0])\nend\n"), None);
+        assert_eq!(
+            ControlProgram::recognise("def f():\n  movej([0,0,0,0,0,0])\nend\n"),
+            None
+        );
         let broken = program().render().replace("token=4242", "token=x");
         assert_eq!(ControlProgram::recognise(&broken), None);
         assert!(!is_complete_program("def f():\n  sync()\n"));

@@ -160,14 +160,20 @@ mod tests {
         assert_eq!(output_type("actual_TCP_force"), Some(DataType::Vector6d));
         assert_eq!(output_type("runtime_state"), Some(DataType::Uint32));
         assert_eq!(output_type("output_int_register_47"), Some(DataType::Int32));
-        assert_eq!(output_type("input_double_register_0"), Some(DataType::Double));
+        assert_eq!(
+            output_type("input_double_register_0"),
+            Some(DataType::Double)
+        );
         assert_eq!(output_type("output_int_register_48"), None);
         assert_eq!(output_type("output_int_register_07"), None);
         assert_eq!(output_type("actual_tcp_pose"), None);
         assert_eq!(input_type("input_int_register_25"), Some(DataType::Int32));
         assert_eq!(input_type("input_bit_register_63"), None);
         assert_eq!(input_type("output_int_register_1"), None);
-        assert_eq!(input_type("external_force_torque"), Some(DataType::Vector6d));
+        assert_eq!(
+            input_type("external_force_torque"),
+            Some(DataType::Vector6d)
+        );
         assert!(output_names().iter().all(|n| output_type(n).is_some()));
     }
 }

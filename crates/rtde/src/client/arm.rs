@@ -51,7 +51,8 @@ static NEXT_TOKEN: AtomicU32 = AtomicU32::new(1);
 /// process and connection.
 fn next_token() -> i32 {
     let n = NEXT_TOKEN.fetch_add(1, Ordering::Relaxed);
-    let mixed = (std::process::id().wrapping_mul(2_654_435_761) ^ n.wrapping_mul(40_503)) & 0x7fff_ffff;
+    let mixed =
+        (std::process::id().wrapping_mul(2_654_435_761) ^ n.wrapping_mul(40_503)) & 0x7fff_ffff;
     i32::try_from(mixed.max(1)).unwrap_or(1)
 }
 
@@ -114,12 +115,11 @@ impl UrRtdeArm {
         handshake::start(&mut setup, options.reply_timeout)?;
         let live = options.mode == RunMode::Live;
         let first_deadline = Instant::now() + options.reply_timeout;
-        let first = wait_state(&mut setup, first_deadline, &|_| Ok(true))?.ok_or(
-            RtdeError::Timeout {
+        let first =
+            wait_state(&mut setup, first_deadline, &|_| Ok(true))?.ok_or(RtdeError::Timeout {
                 what: "first data package",
                 timeout_s: options.reply_timeout.as_secs_f64(),
-            },
-        )?;
+            })?;
         let peer = setup.link.peer.clone();
         let clone = |s: &std::net::TcpStream| s.try_clone().map_err(|e| RtdeError::io(&peer, &e));
 

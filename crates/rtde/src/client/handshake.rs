@@ -63,10 +63,14 @@ pub fn max_frequency_hz(v: &ControllerVersion) -> Result<f64, RtdeError> {
         reason: reason.to_owned(),
     };
     match v.major {
-        3 if (v.minor, v.bugfix) < (2, 19171) => Err(refuse("CB3 controllers need 3.2.19171 or later")),
+        3 if (v.minor, v.bugfix) < (2, 19171) => {
+            Err(refuse("CB3 controllers need 3.2.19171 or later"))
+        }
         3 => Ok(125.0),
         5 => Ok(500.0),
-        _ => Err(refuse("only CB3 (3.x) and e-series (5.x) controllers are supported")),
+        _ => Err(refuse(
+            "only CB3 (3.x) and e-series (5.x) controllers are supported",
+        )),
     }
 }
 
@@ -161,7 +165,9 @@ pub(crate) fn handshake(addr: SocketAddr, options: &RtdeOptions) -> Result<Setup
         variables: out_names.clone(),
     })?;
     let outputs = match link.recv_reply(t, "output setup reply", &mut messages)? {
-        Package::SetupOutputsReply(r) => check_reply(&r, &out_names, variables::output_type, "output")?,
+        Package::SetupOutputsReply(r) => {
+            check_reply(&r, &out_names, variables::output_type, "output")?
+        }
         p => return Err(unexpected("output setup reply", &p)),
     };
 
@@ -191,7 +197,11 @@ pub(crate) fn handshake(addr: SocketAddr, options: &RtdeOptions) -> Result<Setup
 }
 
 /// Sends `text` to the script interface at `addr` and closes the connection.
-pub(crate) fn send_program(addr: SocketAddr, text: &str, timeout: Duration) -> Result<(), RtdeError> {
+pub(crate) fn send_program(
+    addr: SocketAddr,
+    text: &str,
+    timeout: Duration,
+) -> Result<(), RtdeError> {
     let mut s = TcpStream::connect_timeout(&addr, timeout).map_err(|e| RtdeError::io(addr, &e))?;
     s.set_write_timeout(Some(timeout))
         .map_err(|e| RtdeError::io(addr, &e))?;

@@ -84,7 +84,10 @@ impl ControllerState {
         let vec6 = |i: usize, n: &str| v.get(i).and_then(Value::as_vector6d).ok_or_else(|| bad(n));
         let int = |i: usize, n: &str| v.get(i).and_then(Value::as_i32).ok_or_else(|| bad(n));
         Ok(Self {
-            timestamp_s: v.first().and_then(Value::as_f64).ok_or_else(|| bad("timestamp"))?,
+            timestamp_s: v
+                .first()
+                .and_then(Value::as_f64)
+                .ok_or_else(|| bad("timestamp"))?,
             actual_q_rad: vec6(1, "actual_q")?,
             actual_qd_rad_s: vec6(2, "actual_qd")?,
             target_q_rad: vec6(3, "target_q")?,

@@ -104,6 +104,9 @@ mod tests {
     fn size_below_header_is_an_error() {
         let mut r = FrameReader::new();
         r.push(&[0, 2, b'S']);
-        assert!(matches!(r.next_frame(), Err(RtdeError::BadSize { size: 2, .. })));
+        assert!(matches!(
+            r.next_frame(),
+            Err(RtdeError::BadSize { size: 2, .. })
+        ));
     }
 }

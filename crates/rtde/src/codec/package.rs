@@ -118,11 +118,11 @@ impl FieldType {
         match name {
             "NOT_FOUND" => Ok(Self::NotFound),
             "IN_USE" => Ok(Self::InUse),
-            other => DataType::from_name(other)
-                .map(Self::Known)
-                .ok_or_else(|| RtdeError::UnknownTypeName {
+            other => DataType::from_name(other).map(Self::Known).ok_or_else(|| {
+                RtdeError::UnknownTypeName {
                     name: other.to_owned(),
-                }),
+                }
+            }),
         }
     }
 }
@@ -282,7 +282,9 @@ impl Package {
     pub fn encode(&self) -> Result<Vec<u8>, RtdeError> {
         let mut out = vec![0, 0, self.code()];
         match self {
-            Self::RequestProtocolVersion { version } => out.extend_from_slice(&version.to_be_bytes()),
+            Self::RequestProtocolVersion { version } => {
+                out.extend_from_slice(&version.to_be_bytes())
+            }
             Self::ProtocolVersionReply { accepted: b }
             | Self::StartReply { success: b }
             | Self::PauseReply { success: b } => out.push(u8::from(*b)),
@@ -448,7 +450,10 @@ mod tests {
         let bytes = pkg.encode().unwrap_or_default();
         assert_eq!(&bytes[3..11], &125.0f64.to_be_bytes());
         assert_eq!(&bytes[11..], b"timestamp,actual_q");
-        assert_eq!(usize::from(u16::from_be_bytes([bytes[0], bytes[1]])), bytes.len());
+        assert_eq!(
+            usize::from(u16::from_be_bytes([bytes[0], bytes[1]])),
+            bytes.len()
+        );
     }
 
     #[test]
@@ -481,7 +486,10 @@ mod tests {
     fn trailing_bytes_and_unknown_types_are_rejected() {
         assert!(matches!(
             Package::decode(&[0, 4, b'S', 0], Direction::ToController),
-            Err(RtdeError::TrailingBytes { code: 'S', extra: 1 })
+            Err(RtdeError::TrailingBytes {
+                code: 'S',
+                extra: 1
+            })
         ));
         assert!(matches!(
             Package::decode(&[0, 3, b'X'], Direction::ToController),

@@ -1,0 +1,214 @@
+//! What the virtual controller knows: the arm's latest state, registers, modes, the running
+//! program; and the value of every output variable of the official list.
+
+use std::time::Instant;
+
+use pintwin_core::{ArmState, Pose, Wrench, pose_to_xyz_rotvec};
+
+use crate::client::state::{
+    ROBOT_MODE_RUNNING, RUNTIME_PLAYING, RUNTIME_STOPPED, SAFETY_MODE_NORMAL,
+    SAFETY_MODE_PROTECTIVE_STOP,
+};
+use crate::program::{IN_INT_WATCHDOG, OUT_INT_CYCLE_ACK, OUT_INT_SETPOINT_ACK, OUT_INT_TOKEN};
+use crate::{ControlProgram, DataType, Value};
+
+/// `joint_mode` / `tool_mode` RUNNING.
+const JOINT_MODE_RUNNING: i32 = 253;
+
+/// The control program while it runs.
+#[derive(Debug, Clone)]
+pub(crate) struct Running {
+    pub(crate) program: ControlProgram,
+    /// When the watchdog register was last written.
+    pub(crate) last_kick: Instant,
+    /// The watchdog counter of the last cycle (lock-step advances when it changes).
+    pub(crate) last_counter: i32,
+    /// Whether a stop mode has stopped the arm (cleared by the next servo setpoint).
+    pub(crate) stopped: bool,
+}
+
+/// The controller's model of itself and of the arm.
+#[derive(Debug, Clone)]
+pub(crate) struct Model {
+    pub(crate) state: ArmState,
+    pub(crate) wrench: Wrench,
+    pub(crate) target_q: [f64; 6],
+    pub(crate) target_qd: [f64; 6],
+    pub(crate) safety_mode: i32,
+    pub(crate) in_int: [i32; 48],
+    pub(crate) in_double: [f64; 48],
+    pub(crate) in_bits: [bool; 128],
+    pub(crate) out_int: [i32; 48],
+    pub(crate) out_double: [f64; 48],
+    pub(crate) program: Option<Running>,
+    pub(crate) base_from_world: Pose,
+    pub(crate) execution_time_s: f64,
+}
+
+fn xyz_rotvec6(p: &Pose) -> [f64; 6] {
+    let (t, r) = pose_to_xyz_rotvec(p);
+    [t[0], t[1], t[2], r[0], r[1], r[2]]
+}
+
+fn register_index(name: &str, prefix: &str) -> Option<usize> {
+    name.strip_prefix(prefix)?.parse().ok()
+}
+
+fn bit_word(bits: &[bool; 128], first: usize) -> u32 {
+    (0..32).fold(0u32, |w, i| w | (u32::from(bits[first + i]) << i))
+}
+
+impl Model {
+    pub(crate) fn new(state: ArmState, wrench: Wrench, world_from_base: &Pose) -> Self {
+        Self {
+            target_q: state.q_rad,
+            target_qd: [0.0; 6],
+            state,
+            wrench,
+            safety_mode: SAFETY_MODE_NORMAL,
+            in_int: [0; 48],
+            in_double: [0.0; 48],
+            in_bits: [false; 128],
+            out_int: [0; 48],
+            out_double: [0.0; 48],
+            program: None,
+            base_from_world: world_from_base.inverse(),
+            execution_time_s: 0.0,
+        }
+    }
+
+    /// `runtime_state`.
+    pub(crate) fn runtime_state(&self) -> u32 {
+        if self.program.is_some() {
+            RUNTIME_PLAYING
+        } else {
+            RUNTIME_STOPPED
+        }
+    }
+
+    pub(crate) fn start_program(&mut self, program: ControlProgram) {
+        self.out_int[OUT_INT_TOKEN as usize] = program.token;
+        self.out_int[OUT_INT_SETPOINT_ACK as usize] = 0;
+        self.out_int[OUT_INT_CYCLE_ACK as usize] = 0;
+        self.target_q = self.state.q_rad;
+        self.target_qd = [0.0; 6];
+        self.program = Some(Running {
+            program,
+            last_kick: Instant::now(),
+            last_counter: self.in_int[IN_INT_WATCHDOG as usize],
+            stopped: false,
+        });
+    }
+
+    pub(crate) fn end_program(&mut self) {
+        self.program = None;
+        self.out_int[OUT_INT_TOKEN as usize] = 0;
+    }
+
+    /// Stores one input variable; returns whether it was the watchdog register.
+    pub(crate) fn set_input(&mut self, name: &str, value: &Value) -> bool {
+        match value {
+            Value::Int32(v) => {
+                if let Some(i) = register_index(name, "input_int_register_").filter(|i| *i < 48) {
+                    self.in_int[i] = *v;
+                    return i == IN_INT_WATCHDOG as usize;
+                }
+            }
+            Value::Double(v) => {
+                if let Some(i) = register_index(name, "input_double_register_").filter(|i| *i < 48)
+                {
+                    self.in_double[i] = *v;
+                }
+            }
+            Value::Bool(v) => {
+                if let Some(i) = register_index(name, "input_bit_register_").filter(|i| *i < 128) {
+                    self.in_bits[i] = *v;
+                }
+            }
+            Value::Uint32(w) => {
+                let first = match name {
+                    "input_bit_registers0_to_31" => Some(0),
+                    "input_bit_registers32_to_63" => Some(32),
+                    _ => None,
+                };
+                if let Some(first) = first {
+                    for i in 0..32 {
+                        self.in_bits[first + i] = (w >> i) & 1 == 1;
+                    }
+                }
+            }
+            // Speed slider, digital and analog outputs, external wrench: accepted, not modelled.
+            _ => {}
+        }
+        false
+    }
+
+    /// The value of output variable `name` of type `ty` (which the official list gives).
+    pub(crate) fn output(&self, name: &str, ty: DataType) -> Value {
+        let base_from_tool = self.base_from_world * self.state.world_from_tool;
+        let running = self.program.is_some();
+        match name {
+            "timestamp" => Value::Double(self.state.time_s),
+            "actual_q" => Value::Vector6d(self.state.q_rad),
+            "actual_qd" => Value::Vector6d(self.state.qd_rad_s),
+            "target_q" => Value::Vector6d(self.target_q),
+            "target_qd" => Value::Vector6d(self.target_qd),
+            "actual_TCP_pose" | "target_TCP_pose" => Value::Vector6d(xyz_rotvec6(&base_from_tool)),
+            "actual_TCP_force" => {
+                let r = base_from_tool.rotation;
+                let f = r * self.wrench.force_n;
+                let t = r * self.wrench.torque_nm;
+                Value::Vector6d([f.x, f.y, f.z, t.x, t.y, t.z])
+            }
+            "tcp_force_scalar" => Value::Double(self.wrench.force_n.norm()),
+            "tcp_offset" => {
+                Value::Vector6d(self.program.as_ref().map_or([0.0; 6], |p| p.program.tcp))
+            }
+            "robot_mode" => Value::Int32(ROBOT_MODE_RUNNING),
+            "safety_mode" | "safety_status" => Value::Int32(self.safety_mode),
+            "safety_status_bits" => {
+                Value::Uint32(if self.safety_mode == SAFETY_MODE_PROTECTIVE_STOP {
+                    1 << 2
+                } else {
+                    1
+                })
+            }
+            "runtime_state" => Value::Uint32(self.runtime_state()),
+            // Bit 0 power on, bit 1 program running.
+            "robot_status_bits" => Value::Uint32(1 | (u32::from(running) << 1)),
+            "joint_mode" => Value::Vector6Int32([JOINT_MODE_RUNNING; 6]),
+            "tool_mode" => Value::Uint32(JOINT_MODE_RUNNING as u32),
+            "speed_scaling" | "target_speed_fraction" => Value::Double(1.0),
+            "actual_execution_time" => Value::Double(self.execution_time_s * 1e3),
+            "actual_main_voltage" | "actual_robot_voltage" => Value::Double(48.0),
+            "actual_joint_voltage" => Value::Vector6d([48.0; 6]),
+            "joint_temperatures" => Value::Vector6d([30.0; 6]),
+            "tool_temperature" => Value::Double(30.0),
+            "actual_tool_accelerometer" => Value::Vector3d([0.0, 0.0, -9.81]),
+            "output_bit_registers0_to_31" | "output_bit_registers32_to_63" => Value::Uint32(0),
+            "input_bit_registers0_to_31" => Value::Uint32(bit_word(&self.in_bits, 0)),
+            "input_bit_registers32_to_63" => Value::Uint32(bit_word(&self.in_bits, 32)),
+            _ => self.register_output(name).unwrap_or_else(|| ty.zero()),
+        }
+    }
+
+    fn register_output(&self, name: &str) -> Option<Value> {
+        let idx = |p: &str, n: usize| register_index(name, p).filter(|i| *i < n);
+        if let Some(i) = idx("output_int_register_", 48) {
+            return Some(Value::Int32(self.out_int[i]));
+        }
+        if let Some(i) = idx("output_double_register_", 48) {
+            return Some(Value::Double(self.out_double[i]));
+        }
+        if let Some(i) = idx("input_int_register_", 48) {
+            return Some(Value::Int32(self.in_int[i]));
+        }
+        if let Some(i) = idx("input_double_register_", 48) {
+            return Some(Value::Double(self.in_double[i]));
+        }
+        if let Some(i) = idx("input_bit_register_", 128) {
+            return Some(Value::Bool(self.in_bits[i]));
+        }
+        None
+    }
+}

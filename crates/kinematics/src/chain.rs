@@ -101,13 +101,14 @@ impl SerialChain {
                 urdf_rs::JointType::Fixed => pending *= origin,
                 urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
                     let index = moving.len();
-                    let axis = Unit::try_new(Vector3::from(*joint.axis.xyz), 1e-12).ok_or_else(
-                        || KinematicsError::NotUrForm {
-                            joint: joint.name.clone(),
-                            expected: "a non-zero axis",
-                            residual: 0.0,
-                        },
-                    )?;
+                    let axis =
+                        Unit::try_new(Vector3::from(*joint.axis.xyz), 1e-12).ok_or_else(|| {
+                            KinematicsError::NotUrForm {
+                                joint: joint.name.clone(),
+                                expected: "a non-zero axis",
+                                residual: 0.0,
+                            }
+                        })?;
                     if joint.joint_type == urdf_rs::JointType::Revolute {
                         limits.set_from_urdf(index, &joint.name, &joint.limit)?;
                     } else {

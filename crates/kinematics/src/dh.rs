@@ -44,8 +44,7 @@ fn rotation_residual(actual: &UnitQuaternion<f64>, expected: &UnitQuaternion<f64
 }
 
 fn check(joint: &str, expected: &'static str, residual: f64) -> Result<(), KinematicsError> {
-    // `!(a <= b)` also rejects NaN.
-    if !(residual <= FORM_TOLERANCE) {
+    if residual.is_nan() || residual > FORM_TOLERANCE {
         return Err(KinematicsError::NotUrForm {
             joint: joint.to_owned(),
             expected,
@@ -77,30 +76,50 @@ impl UrForm {
 
         // Joint 2: Rx(pi/2), no offset (a1 = d2 = 0).
         let o2 = &j[1].parent_from_joint;
-        check(&j[1].name, "rpy pi/2 0 0", rotation_residual(&o2.rotation, &rx(FRAC_PI_2)))?;
+        check(
+            &j[1].name,
+            "rpy pi/2 0 0",
+            rotation_residual(&o2.rotation, &rx(FRAC_PI_2)),
+        )?;
         check(&j[1].name, "xyz 0 0 0", o2.translation.vector.norm())?;
 
         // Joint 3: Tx(a2).
         let o3 = &j[2].parent_from_joint;
-        check(&j[2].name, "rpy 0 0 0", rotation_residual(&o3.rotation, &identity))?;
+        check(
+            &j[2].name,
+            "rpy 0 0 0",
+            rotation_residual(&o3.rotation, &identity),
+        )?;
         let t3 = o3.translation.vector;
         check(&j[2].name, "xyz a2 0 0", t3.y.hypot(t3.z))?;
 
         // Joint 4: Tx(a3) Tz(d4).
         let o4 = &j[3].parent_from_joint;
-        check(&j[3].name, "rpy 0 0 0", rotation_residual(&o4.rotation, &identity))?;
+        check(
+            &j[3].name,
+            "rpy 0 0 0",
+            rotation_residual(&o4.rotation, &identity),
+        )?;
         let t4 = o4.translation.vector;
         check(&j[3].name, "xyz a3 0 d4", t4.y.abs())?;
 
         // Joint 5: Rx(pi/2) Tz(d5), so xyz = (0, -d5, 0).
         let o5 = &j[4].parent_from_joint;
-        check(&j[4].name, "rpy pi/2 0 0", rotation_residual(&o5.rotation, &rx(FRAC_PI_2)))?;
+        check(
+            &j[4].name,
+            "rpy pi/2 0 0",
+            rotation_residual(&o5.rotation, &rx(FRAC_PI_2)),
+        )?;
         let t5 = o5.translation.vector;
         check(&j[4].name, "xyz 0 -d5 0", t5.x.hypot(t5.z))?;
 
         // Joint 6: Rx(-pi/2) Tz(d6), so xyz = (0, d6, 0).
         let o6 = &j[5].parent_from_joint;
-        check(&j[5].name, "rpy -pi/2 0 0", rotation_residual(&o6.rotation, &rx(-FRAC_PI_2)))?;
+        check(
+            &j[5].name,
+            "rpy -pi/2 0 0",
+            rotation_residual(&o6.rotation, &rx(-FRAC_PI_2)),
+        )?;
         let t6 = o6.translation.vector;
         check(&j[5].name, "xyz 0 d6 0", t6.x.hypot(t6.z))?;
 

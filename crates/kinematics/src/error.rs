@@ -39,7 +39,9 @@ pub enum KinematicsError {
         reason: String,
     },
     /// A joint on the chain has a type the kinematics does not handle.
-    #[error("joint `{joint}` on the chain is of type {joint_type}; only revolute, continuous and fixed are handled")]
+    #[error(
+        "joint `{joint}` on the chain is of type {joint_type}; only revolute, continuous and fixed are handled"
+    )]
     UnsupportedJoint {
         /// The joint's name.
         joint: String,
@@ -63,7 +65,9 @@ pub enum KinematicsError {
         residual: f64,
     },
     /// A joint's limits are unusable (lower above upper, a negative speed or effort, NaN).
-    #[error("joint `{joint}` has bad limits: lower {lower}, upper {upper}, velocity {velocity}, effort {effort}")]
+    #[error(
+        "joint `{joint}` has bad limits: lower {lower}, upper {upper}, velocity {velocity}, effort {effort}"
+    )]
     BadLimits {
         /// The joint's name.
         joint: String,

@@ -212,13 +212,17 @@ impl UrKinematics {
         let p05 = p - dh.d6_m * z6;
         let radius_m = p05.x.hypot(p05.y);
         let d4 = dh.d4_m;
-        if !(radius_m >= d4.abs() - options.reach_slack_m) {
+        if radius_m.is_nan() || radius_m < d4.abs() - options.reach_slack_m {
             return Vec::new();
         }
         let h = (radius_m * radius_m - d4 * d4).max(0.0).sqrt();
         let psi = p05.y.atan2(p05.x);
         let shoulder_singular = h < options.shoulder_singular_m;
-        let q1_choices: &[f64] = if shoulder_singular { &[1.0] } else { &[1.0, -1.0] };
+        let q1_choices: &[f64] = if shoulder_singular {
+            &[1.0]
+        } else {
+            &[1.0, -1.0]
+        };
 
         let mut out = Vec::with_capacity(8);
         for &shoulder_sign in q1_choices {
@@ -238,7 +242,8 @@ impl UrKinematics {
                     // Axes 2, 3, 4 and 6 are parallel: only q6 + q2 + q3 + q4 is fixed, and
                     // the arm's reach depends on the split. Try the free value first, then
                     // a scan of the circle.
-                    let scan = (0..16).map(|k| free_q6_rad + f64::from(k) * std::f64::consts::TAU / 16.0);
+                    let scan =
+                        (0..16).map(|k| free_q6_rad + f64::from(k) * std::f64::consts::TAU / 16.0);
                     for q6 in scan {
                         let before = out.len();
                         self.push_arm(&t, [q1, q5, wrap_pi(q6)], shoulder_singular, true, &mut out);
@@ -248,7 +253,13 @@ impl UrKinematics {
                     }
                 } else {
                     let q6 = (-wrist_sign * y).atan2(wrist_sign * x);
-                    self.push_arm(&t, [q1, q5, q6], shoulder_singular, wrist_singular, &mut out);
+                    self.push_arm(
+                        &t,
+                        [q1, q5, q6],
+                        shoulder_singular,
+                        wrist_singular,
+                        &mut out,
+                    );
                 }
             }
         }
@@ -278,9 +289,9 @@ impl UrKinematics {
         let q234 = m_r[(1, 0)].atan2(m_r[(0, 0)]);
         let (a2, a3) = (dh.a2_m, dh.a3_m);
         let reach = px.hypot(py);
-        if !(reach <= a2.abs() + a3.abs() + options.reach_slack_m
-            && reach >= (a2.abs() - a3.abs()).abs() - options.reach_slack_m)
-        {
+        let reachable = reach <= a2.abs() + a3.abs() + options.reach_slack_m
+            && reach >= (a2.abs() - a3.abs()).abs() - options.reach_slack_m;
+        if !reachable {
             return;
         }
         let c3 = ((reach * reach - a2 * a2 - a3 * a3) / (2.0 * a2 * a3)).clamp(-1.0, 1.0);
@@ -313,5 +324,9 @@ impl UrKinematics {
 fn wrap_pi(angle_rad: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
     let wrapped = (angle_rad + PI).rem_euclid(TAU) - PI;
-    if wrapped <= -PI { wrapped + TAU } else { wrapped }
+    if wrapped <= -PI {
+        wrapped + TAU
+    } else {
+        wrapped
+    }
 }

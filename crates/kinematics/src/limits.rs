@@ -55,9 +55,9 @@ impl JointLimits {
         limit: &urdf_rs::JointLimit,
     ) -> Result<(), KinematicsError> {
         let (velocity, effort) = (limit.velocity, limit.effort);
-        // NaN fails every comparison, so `!(a <= b)` also rejects it.
-        let bad = !(lower <= upper) || !(velocity >= 0.0) || !(effort >= 0.0);
-        if bad {
+        // NaN fails every comparison, so it is rejected too.
+        let valid = lower <= upper && velocity >= 0.0 && effort >= 0.0;
+        if !valid {
             return Err(KinematicsError::BadLimits {
                 joint: joint.to_owned(),
                 lower,

@@ -1,7 +1,3 @@
-//! The pose and joint-vector types (the same aliases as pintwin-core's).
+//! The pose and joint-vector types, shared with the rest of pintwin through pintwin-core.
 
-/// A rigid transform `a_from_b` in metres and radians.
-pub type Pose = nalgebra::Isometry3<f64>;
-
-/// One value per joint, base (shoulder pan) to wrist 3.
-pub type Joints = [f64; 6];
+pub use pintwin_core::{Joints, Pose};

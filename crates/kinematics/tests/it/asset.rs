@@ -75,11 +75,19 @@ fn link_masses_are_the_published_ones_and_inertias_are_physical() {
     for link in &robot.links {
         let i = &link.inertial.inertia;
         // Principal moments (the tensors are diagonal) obey the triangle inequality.
-        assert!(i.ixy == 0.0 && i.ixz == 0.0 && i.iyz == 0.0, "{}", link.name);
+        assert!(
+            i.ixy == 0.0 && i.ixz == 0.0 && i.iyz == 0.0,
+            "{}",
+            link.name
+        );
         assert!(i.ixx + i.iyy >= i.izz && i.iyy + i.izz >= i.ixx && i.izz + i.ixx >= i.iyy);
         if link.inertial.mass.value > 0.0 {
             assert!(i.ixx > 0.0 && i.iyy > 0.0 && i.izz > 0.0, "{}", link.name);
-            assert!(!link.collision.is_empty(), "{} has no collision shape", link.name);
+            assert!(
+                !link.collision.is_empty(),
+                "{} has no collision shape",
+                link.name
+            );
         }
         for c in &link.collision {
             assert!(
@@ -111,10 +119,15 @@ fn ready_configuration_points_the_tool_down_above_the_board() {
     assert!((0.3..=0.5).contains(&(p.z - 0.05)), "{p}");
     assert!(p.x.hypot(p.y) > 0.5, "{p}");
     // Documented pose.
-    assert!((p - Vector3::new(-0.7856, -0.1639, 0.3884)).norm() < 1e-4, "{p}");
+    assert!(
+        (p - Vector3::new(-0.7856, -0.1639, 0.3884)).norm() < 1e-4,
+        "{p}"
+    );
     assert!(rotation_error(&tool.rotation, &UnitQuaternion::identity()) < 1e-12);
-    // Elbow up: the elbow is above the shoulder.
-    assert!(READY_Q_RAD[1] < 0.0 && READY_Q_RAD[2] > 0.0);
+    // Elbow up: the elbow (the forearm frame's origin) is above the shoulder.
+    let dh = k.dh();
+    let elbow_z = dh.d1_m + dh.a2_m * READY_Q_RAD[1].sin();
+    assert!(elbow_z > dh.d1_m + 0.3, "elbow at z = {elbow_z}");
     // Well conditioned: far from all three singularities.
     assert!(READY_Q_RAD[4].sin().abs() > 0.9 && READY_Q_RAD[2].sin().abs() > 0.9);
     assert!(k.ik(&tool).is_solved());

@@ -52,7 +52,10 @@ fn urdf_fk(robot: &urdf_rs::Robot, link: &str, q: &Joints) -> Matrix4<f64> {
     for joint in chain.iter().rev() {
         let [x, y, z] = *joint.origin.xyz;
         let [roll, pitch, yaw] = *joint.origin.rpy;
-        m *= homogeneous(rot_z(yaw) * rot_y(pitch) * rot_x(roll), Vector3::new(x, y, z));
+        m *= homogeneous(
+            rot_z(yaw) * rot_y(pitch) * rot_x(roll),
+            Vector3::new(x, y, z),
+        );
         if let Some(i) = names.iter().position(|n| *n == joint.name) {
             let axis = Vector3::from(*joint.axis.xyz);
             m *= homogeneous(rot_axis(axis, q[i]), Vector3::zeros());

@@ -30,23 +30,39 @@ fn every_branch_reproduces_10000_random_poses_and_the_source_is_found() {
         let pose = k.fk_tool(&q);
         let outcome = k.ik(&pose);
         let branches = outcome.branches();
-        assert!(!branches.is_empty(), "no branch for a reachable pose at {q:?}: {outcome:?}");
+        assert!(
+            !branches.is_empty(),
+            "no branch for a reachable pose at {q:?}: {outcome:?}"
+        );
         assert!(branches.len() <= 8);
         branch_count += branches.len();
         for b in branches {
             assert!(limits.contains(b), "{b:?} outside the limits");
-            assert!(b.iter().all(|v| v.abs() <= std::f64::consts::PI + 1e-12), "{b:?} not wrapped");
+            assert!(
+                b.iter().all(|v| v.abs() <= std::f64::consts::PI + 1e-12),
+                "{b:?} not wrapped"
+            );
             let (dt, dr) = pose_error(&k.fk_tool(b), &pose);
             worst_t = worst_t.max(dt);
             worst_r = worst_r.max(dr);
         }
-        let found = branches.iter().map(|b| angular_distance(b, &q)).fold(f64::INFINITY, f64::min);
+        let found = branches
+            .iter()
+            .map(|b| angular_distance(b, &q))
+            .fold(f64::INFINITY, f64::min);
         if outcome.is_solved() {
-            assert!(found < 1e-7, "the source configuration {q:?} is not among {branches:?}");
+            assert!(
+                found < 1e-7,
+                "the source configuration {q:?} is not among {branches:?}"
+            );
             // ik_nearest seeded at the source returns the source itself.
             let nearest = k.ik_nearest(&pose, &q);
             let n = nearest.first().unwrap();
-            let closest = n.iter().zip(&q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+            let closest = n
+                .iter()
+                .zip(&q)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
             assert!(closest < 1e-7, "{n:?} vs {q:?}");
         }
     }
@@ -81,9 +97,21 @@ fn nearest_branch_is_continuous_along_a_straight_line() {
         let (dt, dr) = pose_error(&k.fk_tool(&q), &pose);
         assert!(dt < 1e-9 && dr < 1e-9, "point {i}: {dt} m {dr} rad");
         // Same branch: the signs of sin q3 (elbow) and sin q5 (wrist) and the shoulder side.
-        assert_eq!(q[2].sin().signum(), READY_Q_RAD[2].sin().signum(), "elbow flip at {i}");
-        assert_eq!(q[4].sin().signum(), READY_Q_RAD[4].sin().signum(), "wrist flip at {i}");
-        let step = q.iter().zip(&seed).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert_eq!(
+            q[2].sin().signum(),
+            READY_Q_RAD[2].sin().signum(),
+            "elbow flip at {i}"
+        );
+        assert_eq!(
+            q[4].sin().signum(),
+            READY_Q_RAD[4].sin().signum(),
+            "wrist flip at {i}"
+        );
+        let step = q
+            .iter()
+            .zip(&seed)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
         max_step = max_step.max(step);
         seed = q;
     }
@@ -102,7 +130,12 @@ fn nearest_unwraps_each_joint_towards_the_seed() {
     seed[5] -= TAU;
     let q = *k.ik_nearest(&pose, &seed).first().unwrap();
     for i in 0..6 {
-        assert!((q[i] - seed[i]).abs() < 1e-9, "joint {i}: {} vs {}", q[i], seed[i]);
+        assert!(
+            (q[i] - seed[i]).abs() < 1e-9,
+            "joint {i}: {} vs {}",
+            q[i],
+            seed[i]
+        );
     }
     // Past the +-2 pi limits the nearest representative inside them is taken.
     let mut far = READY_Q_RAD;
@@ -135,7 +168,13 @@ fn wrist_singular_poses_are_an_outcome_with_exact_branches() {
         let pose = k.fk_tool(&q);
         let outcome = k.ik(&pose);
         assert!(
-            matches!(outcome, IkOutcome::Singular { singularity: Singularity::Wrist, .. }),
+            matches!(
+                outcome,
+                IkOutcome::Singular {
+                    singularity: Singularity::Wrist,
+                    ..
+                }
+            ),
             "{outcome:?}"
         );
         for b in outcome.branches() {
@@ -144,7 +183,13 @@ fn wrist_singular_poses_are_an_outcome_with_exact_branches() {
         }
         // Seeded at the source, q6 comes from the seed and the source comes back.
         let nearest = k.ik_nearest(&pose, &q);
-        assert!(matches!(nearest, IkOutcome::Singular { singularity: Singularity::Wrist, .. }));
+        assert!(matches!(
+            nearest,
+            IkOutcome::Singular {
+                singularity: Singularity::Wrist,
+                ..
+            }
+        ));
         let n = nearest.first().unwrap();
         let (dt, dr) = pose_error(&k.fk_tool(n), &pose);
         assert!(dt < 1e-9 && dr < 1e-9, "{dt} m {dr} rad");
@@ -160,12 +205,16 @@ fn elbow_and_shoulder_singular_poses_are_outcomes() {
     let stretched = [0.4, -0.7, 0.0, -1.0, -1.2, 0.3];
     assert!(matches!(
         k.ik_nearest(&k.fk_tool(&stretched), &stretched),
-        IkOutcome::Singular { singularity: Singularity::Elbow, .. }
+        IkOutcome::Singular {
+            singularity: Singularity::Elbow,
+            ..
+        }
     ));
     // Shoulder: the wrist point's horizontal reach along the arm is zero:
     // a2 c2 + a3 c23 + d5 s234 = 0, solved for q2 by bisection.
     let (q3, q4) = (1.2, 0.3);
-    let f = |q2: f64| dh.a2_m * q2.cos() + dh.a3_m * (q2 + q3).cos() + dh.d5_m * (q2 + q3 + q4).sin();
+    let f =
+        |q2: f64| dh.a2_m * q2.cos() + dh.a3_m * (q2 + q3).cos() + dh.d5_m * (q2 + q3 + q4).sin();
     let (mut lo, mut hi) = (-2.5f64, -0.5f64);
     assert!(f(lo).signum() != f(hi).signum());
     for _ in 0..200 {
@@ -180,12 +229,18 @@ fn elbow_and_shoulder_singular_poses_are_outcomes() {
     let pose = k.fk_tool(&shoulder);
     let outcome = k.ik_nearest(&pose, &shoulder);
     assert!(
-        matches!(outcome, IkOutcome::Singular { singularity: Singularity::Shoulder, .. }),
+        matches!(
+            outcome,
+            IkOutcome::Singular {
+                singularity: Singularity::Shoulder,
+                ..
+            }
+        ),
         "{outcome:?}"
     );
     let (dt, dr) = pose_error(&k.fk_tool(outcome.first().unwrap()), &pose);
     eprintln!("shoulder-singular branch: {dt:.2e} m, {dr:.2e} rad");
-    assert!(dt < 1e-7 && dr < 1e-7, "{dt} m {dr} rad");
+    assert!(dt < 1e-9 && dr < 1e-9, "{dt} m {dr} rad");
 }
 
 #[test]

@@ -21,7 +21,8 @@ fn jacobian_matches_central_differences_at_1000_random_configurations() {
             let (tp, tm) = (k.fk_tool(&plus), k.fk_tool(&minus));
             let linear = (tp.translation.vector - tm.translation.vector) / (2.0 * h);
             // World-frame angular velocity: R(q + h) = exp(2 h [w]x) R(q - h).
-            let angular: Vector3<f64> = (tp.rotation * tm.rotation.inverse()).scaled_axis() / (2.0 * h);
+            let angular: Vector3<f64> =
+                (tp.rotation * tm.rotation.inverse()).scaled_axis() / (2.0 * h);
             let column = jacobian.column(i);
             let error = (column.fixed_rows::<3>(0) - linear)
                 .norm()

@@ -227,8 +227,13 @@ impl<A: Arm + ForceTorqueSensor> Engine<A> {
             } => {
                 let max_hz = max_frequency_hz(&self.version).unwrap_or(500.0);
                 let ok_freq = frequency_hz > 0.0 && frequency_hz <= max_hz;
-                let (reply, recipe) =
-                    setup(&names, variables::output_type, s, ok_freq && !s.streaming);
+                let (reply, recipe) = setup(
+                    &names,
+                    variables::output_type,
+                    s,
+                    ok_freq && !s.streaming,
+                    &faults.unknown_variables,
+                );
                 if recipe.is_some() {
                     s.outputs = recipe;
                     let controller_hz = 1.0 / self.period_s;
@@ -244,7 +249,13 @@ impl<A: Arm + ForceTorqueSensor> Engine<A> {
                 s.link.send(&Package::SetupOutputsReply(reply))?;
             }
             Package::SetupInputs { variables: names } => {
-                let (reply, recipe) = setup(&names, variables::input_type, s, !s.streaming);
+                let (reply, recipe) = setup(
+                    &names,
+                    variables::input_type,
+                    s,
+                    !s.streaming,
+                    &faults.unknown_variables,
+                );
                 if recipe.is_some() {
                     s.inputs = recipe;
                 }
@@ -477,10 +488,15 @@ fn setup(
     lookup: fn(&str) -> Option<crate::DataType>,
     s: &mut Session,
     allowed: bool,
+    unknown: &[String],
 ) -> (SetupReply, Option<Recipe>) {
     let types: Vec<FieldType> = names
         .iter()
-        .map(|n| lookup(n).map_or(FieldType::NotFound, FieldType::Known))
+        .map(|n| {
+            lookup(n)
+                .filter(|_| !unknown.contains(n))
+                .map_or(FieldType::NotFound, FieldType::Known)
+        })
         .collect();
     let fields: Option<Vec<_>> = names
         .iter()

@@ -14,6 +14,7 @@ pub(crate) struct FaultState {
     pub(crate) stalled: bool,
     pub(crate) version_override: Option<ControllerVersion>,
     pub(crate) refuse_protocol_version: bool,
+    pub(crate) unknown_variables: Vec<String>,
 }
 
 #[derive(Debug, Default)]
@@ -69,6 +70,11 @@ impl FaultInjector {
     /// Refuses (`true`) every protocol version in later handshakes.
     pub fn refuse_protocol_version(&self, refuse: bool) {
         self.cell.lock().refuse_protocol_version = refuse;
+    }
+
+    /// Answers `NOT_FOUND` for `name` in later setups, as a controller too old to know it.
+    pub fn forget_variable(&self, name: &str) {
+        self.cell.lock().unknown_variables.push(name.to_owned());
     }
 
     /// Kills the controller: every connection and listener closes, the threads end.

@@ -1,0 +1,141 @@
+//! The virtual controller as a third-party RTDE client sees it.
+
+use std::io::Write;
+use std::net::TcpStream;
+
+use pintwin_rtde::{DataType, FieldType, MessageLevel, Pacing, Package, Recipe, Value, variables};
+
+use crate::support::{Q0, RawClient, controller, memory_arm};
+
+#[test]
+fn any_official_output_is_served_and_unknown_names_are_not_found() {
+    let vc = controller(memory_arm(0.002), Pacing::RealTime);
+    let mut c = RawClient::connect(vc.local_addr());
+    assert_eq!(
+        c.request(&Package::RequestProtocolVersion { version: 1 }),
+        Package::ProtocolVersionReply { accepted: false }
+    );
+    assert_eq!(
+        c.request(&Package::RequestProtocolVersion { version: 2 }),
+        Package::ProtocolVersionReply { accepted: true }
+    );
+    let Package::ControllerVersion(v) = c.request(&Package::GetControllerVersion) else {
+        panic!("no version");
+    };
+    assert_eq!(v.major, 5);
+
+    let Package::SetupOutputsReply(bad) = c.request(&Package::SetupOutputs {
+        frequency_hz: 125.0,
+        variables: vec!["timestamp".into(), "flux_capacitor".into()],
+    }) else {
+        panic!("no reply");
+    };
+    assert_eq!(bad.recipe_id, 0);
+    assert_eq!(
+        bad.types,
+        [FieldType::Known(DataType::Double), FieldType::NotFound]
+    );
+
+    // Every official output in one recipe.
+    let names = variables::output_names();
+    let Package::SetupOutputsReply(reply) = c.request(&Package::SetupOutputs {
+        frequency_hz: 125.0,
+        variables: names.clone(),
+    }) else {
+        panic!("no reply");
+    };
+    assert_ne!(reply.recipe_id, 0);
+    let recipe = Recipe {
+        id: reply.recipe_id,
+        fields: names
+            .iter()
+            .zip(&reply.types)
+            .map(|(n, t)| match t {
+                FieldType::Known(t) => (n.clone(), *t),
+                other => panic!("{n}: {other:?}"),
+            })
+            .collect(),
+    };
+    let Package::SetupInputsReply(inputs) = c.request(&Package::SetupInputs {
+        variables: vec![
+            "input_double_register_40".into(),
+            "speed_slider_fraction".into(),
+        ],
+    }) else {
+        panic!("no reply");
+    };
+    assert_eq!(
+        inputs.types,
+        [
+            FieldType::Known(DataType::Double),
+            FieldType::Known(DataType::Double)
+        ]
+    );
+    assert_eq!(
+        c.request(&Package::Start),
+        Package::StartReply { success: true }
+    );
+    let input_recipe = Recipe {
+        id: inputs.recipe_id,
+        fields: vec![
+            ("input_double_register_40".into(), DataType::Double),
+            ("speed_slider_fraction".into(), DataType::Double),
+        ],
+    };
+    c.send(&Package::Data(
+        input_recipe
+            .encode(&[Value::Double(2.5), Value::Double(0.5)])
+            .unwrap(),
+    ));
+
+    // A few packages later the input register is echoed and the state is the arm's.
+    let mut echoed = false;
+    for _ in 0..50 {
+        let Package::Data(d) = c.recv(false) else {
+            continue;
+        };
+        let values = recipe.decode(&d).unwrap();
+        let get = |n: &str| values[recipe.index_of(n).unwrap()];
+        assert_eq!(get("actual_q"), Value::Vector6d(Q0));
+        assert_eq!(get("robot_mode"), Value::Int32(7));
+        assert_eq!(get("safety_mode"), Value::Int32(1));
+        assert_eq!(get("runtime_state"), Value::Uint32(1));
+        assert_eq!(get("joint_mode"), Value::Vector6Int32([253; 6]));
+        if get("input_double_register_40") == Value::Double(2.5) {
+            echoed = true;
+            break;
+        }
+    }
+    assert!(echoed);
+    assert_eq!(
+        c.request(&Package::Pause),
+        Package::PauseReply { success: true }
+    );
+}
+
+#[test]
+fn scripts_other_than_the_control_program_are_not_run() {
+    let vc = controller(memory_arm(0.008), Pacing::RealTime);
+    let mut c = RawClient::connect(vc.local_addr());
+    c.request(&Package::RequestProtocolVersion { version: 2 });
+    c.request(&Package::SetupOutputs {
+        frequency_hz: 125.0,
+        variables: vec!["runtime_state".into()],
+    });
+    c.request(&Package::Start);
+    let mut script = TcpStream::connect(vc.script_addr()).unwrap();
+    script
+        .write_all(b"def other():\n  movej([0, 0, 0, 0, 0, 0])\nend\n")
+        .unwrap();
+    drop(script);
+    let warning = loop {
+        if let Package::TextMessage(m) = c.recv(true) {
+            break m;
+        }
+    };
+    assert_eq!(warning.level, MessageLevel::Warning);
+    assert!(warning.message.contains("not recognised"));
+    assert_eq!(vc.stats().unrecognised_programs, 1);
+    assert_eq!(vc.stats().programs_started, 0);
+    assert!(vc.shutdown().unwrap().received.is_empty());
+}

@@ -17,7 +17,9 @@ fn print_all() {
     component.defect_prior = pintwin_core::DefectPrior { bent_probability: bp, max_bend_m: mb };
     for q in qs {
         let pim_options = PimOptions { gross_defect_probability: q };
-    for (name, params) in [("default", PimParams::default()), ("learned", learned())] {
+    let ns: u32 = std::env::var("NS").unwrap_or("500".into()).parse().unwrap();
+    let ng: u32 = std::env::var("NG").unwrap_or("10".into()).parse().unwrap();
+    for (name, params) in [("default", PimParams { n_smp: ns, n_gen: ng, ..PimParams::default() }), ("learned", learned())] {
         let r = bench::run(&BenchConfig { params, pim_options, component: component.clone(), ..Default::default() }).unwrap();
         println!("q={q} {name}: pim L {:.2} succ {:.2} Lsucc {:.2} unins {:.2} t {:.2e} p99 {:.2e}| base L {:.2} succ {:.2} Lsucc {:.2}", r.pim.mean_trials, r.pim.success_rate, r.pim.mean_trials_to_success, r.pim.uninsertable_rate, r.pim.mean_compute_s, r.pim.p99_compute_s, r.baseline.mean_trials, r.baseline.success_rate, r.baseline.mean_trials_to_success);
         let r = bench::run(&BenchConfig { params, pim_options, component: component.clone(), kind: TaskKind::Uninsertable, ..Default::default() }).unwrap();

@@ -1,3 +1,129 @@
-//! Control-loop jitter over loopback (placeholder until the backend lands).
+//! Control-loop jitter and fault-detection latency of `UrRtdeArm` over loopback, against a
+//! real-time (wall-clock paced) `VirtualController` wrapping an in-memory arm at 500 Hz.
+//!
+//! Target: p99 of the control period within 10 % of 2 ms on an idle machine, and every fault
+//! reported within two controller cycles.
+//!
+//! `cargo run --release -p pintwin-rtde --example loopback_jitter [CYCLES] [STALL_PERIODS]`
 
-fn main() {}
+use std::time::{Duration, Instant};
+
+use pintwin_core::testing::MemoryArm;
+use pintwin_core::{Arm, ArmCommand};
+use pintwin_rtde::{
+    FaultInjector, Pacing, RtdeOptions, UrRtdeArm, VcHandle, VcOptions, VirtualController,
+};
+
+const PERIOD_S: f64 = 0.002;
+const Q0: [f64; 6] = [0.0, -1.57, 1.57, -1.57, -1.57, 0.0];
+
+fn start(
+    stall_periods: f64,
+) -> Result<(VcHandle<MemoryArm>, UrRtdeArm), Box<dyn std::error::Error>> {
+    let options = VcOptions {
+        pacing: Pacing::RealTime,
+        script_port: 0,
+        ..VcOptions::default()
+    };
+    let vc =
+        VirtualController::bind("127.0.0.1:0", MemoryArm::new(Q0, PERIOD_S), options)?.spawn()?;
+    let ur = UrRtdeArm::connect(
+        &vc.local_addr().to_string(),
+        RtdeOptions {
+            script_port: vc.script_addr().port(),
+            stall_timeout_periods: stall_periods,
+            ..RtdeOptions::default()
+        },
+    )?;
+    Ok((vc, ur))
+}
+
+fn setpoint(k: usize) -> ArmCommand {
+    let mut q = Q0;
+    q[0] += 1e-4 * (k as f64 * PERIOD_S * 3.0).sin();
+    ArmCommand::hold(q)
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    let i = ((sorted.len() - 1) as f64 * p).round() as usize;
+    sorted[i]
+}
+
+fn jitter(cycles: usize, stall_periods: f64) -> Result<(), Box<dyn std::error::Error>> {
+    let (vc, mut ur) = start(stall_periods)?;
+    let mut stamps = Vec::with_capacity(cycles + 1);
+    for k in 0..cycles {
+        ur.command(&setpoint(k))?;
+        ur.wait_next_cycle()?;
+        stamps.push(Instant::now());
+    }
+    let mut periods_ms: Vec<f64> = stamps
+        .windows(2)
+        .map(|w| (w[1] - w[0]).as_secs_f64() * 1e3)
+        .collect();
+    periods_ms.sort_by(f64::total_cmp);
+    let stats = ur.stats();
+    println!(
+        "jitter over {} cycles at {} Hz: period p50 {:.3} ms, p99 {:.3} ms, min {:.3} ms, max {:.3} ms; \
+         skipped packages {}, controller late cycles {}",
+        periods_ms.len(),
+        ur.frequency_hz(),
+        percentile(&periods_ms, 0.5),
+        percentile(&periods_ms, 0.99),
+        periods_ms[0],
+        periods_ms[periods_ms.len() - 1],
+        stats.skipped,
+        vc.stats().late_cycles,
+    );
+    drop(ur);
+    vc.shutdown()?;
+    Ok(())
+}
+
+fn fault_latency(
+    name: &str,
+    stall_periods: f64,
+    inject: impl Fn(&FaultInjector),
+) -> Result<(), Box<dyn std::error::Error>> {
+    let (vc, mut ur) = start(stall_periods)?;
+    for k in 0..200 {
+        ur.command(&setpoint(k))?;
+        ur.wait_next_cycle()?;
+    }
+    let injected = Instant::now();
+    inject(&vc.faults());
+    let mut ok_cycles = 0;
+    let error = loop {
+        match ur
+            .command(&setpoint(ok_cycles))
+            .and_then(|()| ur.wait_next_cycle())
+        {
+            Ok(_) => ok_cycles += 1,
+            Err(e) => break e,
+        }
+    };
+    let latency_ms = injected.elapsed().as_secs_f64() * 1e3;
+    let sent = ur.stats().setpoints_sent;
+    let refused = ur.command(&setpoint(0)).is_err() && ur.wait_next_cycle().is_err();
+    println!(
+        "{name}: reported after {latency_ms:.2} ms = {:.2} cycles ({ok_cycles} cycles completed after \
+         injection); motion refused after: {refused}; setpoints sent after the fault: {}; error: {error}",
+        latency_ms / (PERIOD_S * 1e3),
+        ur.stats().setpoints_sent - sent,
+    );
+    drop(ur);
+    drop(vc);
+    std::thread::sleep(Duration::from_millis(20));
+    Ok(())
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let mut args = std::env::args().skip(1);
+    let cycles: usize = args.next().map_or(Ok(5000), |a| a.parse())?;
+    let stall_periods: f64 = args.next().map_or(Ok(2.0), |a| a.parse())?;
+    jitter(cycles, stall_periods)?;
+    fault_latency("controller killed", stall_periods, |f| f.kill())?;
+    fault_latency("stream stalled", stall_periods, |f| f.stall_stream(true))?;
+    fault_latency("protective stop", stall_periods, |f| f.protective_stop())?;
+    Ok(())
+}

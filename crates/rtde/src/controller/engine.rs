@@ -1,9 +1,11 @@
 //! The virtual controller's loop: accepts one RTDE client at a time, answers its setup,
 //! applies its inputs, runs the control program's register protocol and publishes outputs.
 
-use std::net::{Shutdown, TcpListener};
+use std::net::{Shutdown, TcpListener, TcpStream};
 use std::sync::atomic::Ordering;
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::mpsc::{Receiver, RecvTimeoutError, TryRecvError};
+use std::sync::{Arc, Mutex, MutexGuard, mpsc};
+use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use pintwin_core::{Arm, ArmCommand, ForceTorqueSensor};
@@ -27,6 +29,8 @@ use crate::{
 /// How long the loop waits before rechecking faults, scripts and shutdown.
 const POLL: Duration = Duration::from_millis(5);
 const SOURCE: &str = "VirtualController";
+/// How often a session's reader thread wakes without data (it ends when the socket closes).
+const READER_WAKE: Duration = Duration::from_millis(50);
 
 pub(crate) fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|p| p.into_inner())
@@ -34,7 +38,10 @@ pub(crate) fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 
 /// One RTDE client's connection and what it negotiated.
 struct Session {
+    /// The connection, for writing.
     link: Link,
+    /// Packages from the session's reader thread.
+    incoming: Receiver<Result<Package, RtdeError>>,
     outputs: Option<Recipe>,
     inputs: Option<Recipe>,
     publish_every: u64,
@@ -114,8 +121,13 @@ impl<A: Arm + ForceTorqueSensor> Engine<A> {
                     let _ = stream.set_nonblocking(false);
                     let _ = stream.set_write_timeout(Some(self.options.write_timeout));
                     lock(&self.stats).sessions += 1;
+                    let (incoming, reader) = match spawn_reader(&stream) {
+                        Ok(r) => r,
+                        Err(_) => continue,
+                    };
                     let mut session = Session {
                         link: Link::new(stream, Direction::ToController),
+                        incoming,
                         outputs: None,
                         inputs: None,
                         publish_every: 1,
@@ -125,6 +137,7 @@ impl<A: Arm + ForceTorqueSensor> Engine<A> {
                     // A client's error ends its session only; the controller keeps serving.
                     let _ = self.serve_session(&mut session);
                     let _ = session.link.stream.shutdown(Shutdown::Both);
+                    let _ = reader.join();
                     // The program's inputs are gone: stop it as its watchdog would.
                     if self.model.program.is_some() {
                         self.halt_program();
@@ -188,14 +201,25 @@ impl<A: Arm + ForceTorqueSensor> Engine<A> {
 
     /// Receives and handles packages until `until` or a cycle package.
     fn receive(&mut self, s: &mut Session, until: Instant) -> Result<Handled, RtdeError> {
+        let peer = s.link.peer.clone();
+        let closed = || RtdeError::ConnectionClosed { peer: peer.clone() };
         loop {
-            match s.link.recv_until(until)? {
-                Received::Idle => return Ok(Handled::Nothing),
-                Received::Package(p) => {
-                    if self.handle(s, p)? == Handled::Cycle {
-                        return Ok(Handled::Cycle);
-                    }
+            let now = Instant::now();
+            let next = if now >= until {
+                match s.incoming.try_recv() {
+                    Ok(p) => p,
+                    Err(TryRecvError::Empty) => return Ok(Handled::Nothing),
+                    Err(TryRecvError::Disconnected) => return Err(closed()),
                 }
+            } else {
+                match s.incoming.recv_timeout(until - now) {
+                    Ok(p) => p,
+                    Err(RecvTimeoutError::Timeout) => return Ok(Handled::Nothing),
+                    Err(RecvTimeoutError::Disconnected) => return Err(closed()),
+                }
+            };
+            if self.handle(s, next?)? == Handled::Cycle {
+                return Ok(Handled::Cycle);
             }
         }
     }
@@ -480,6 +504,39 @@ impl<A: Arm + ForceTorqueSensor> Engine<A> {
         }
         self.publish(s)
     }
+}
+
+/// Reads the client's packages in a thread of their own: waiting on a channel is precise to
+/// tens of microseconds, where socket read timeouts round up to scheduler ticks (4 ms and
+/// more), too coarse to pace a 500 Hz cycle.
+fn spawn_reader(
+    stream: &TcpStream,
+) -> Result<(Receiver<Result<Package, RtdeError>>, JoinHandle<()>), RtdeError> {
+    let clone = stream
+        .try_clone()
+        .map_err(|e| RtdeError::io("session reader", &e))?;
+    let (tx, rx) = mpsc::channel();
+    let handle = std::thread::Builder::new()
+        .name("vc-session".to_owned())
+        .spawn(move || {
+            let mut link = Link::new(clone, Direction::ToController);
+            loop {
+                match link.recv_until(Instant::now() + READER_WAKE) {
+                    Ok(Received::Idle) => {}
+                    Ok(Received::Package(p)) => {
+                        if tx.send(Ok(p)).is_err() {
+                            return;
+                        }
+                    }
+                    Err(e) => {
+                        let _ = tx.send(Err(e));
+                        return;
+                    }
+                }
+            }
+        })
+        .map_err(|e| RtdeError::io("session reader", &e))?;
+    Ok((rx, handle))
 }
 
 /// The reply to a setup request and the recipe it creates (none when any name is unknown).

@@ -36,11 +36,10 @@ fn stream_until_fault(
                 std::thread::sleep(Duration::from_micros(200));
             }
             // Between cycles: the controller is locked in step with the backend.
-            let at = vc.with_arm(|_| {
+            vc.with_arm(|_| {
                 inject(&faults);
                 vc.stats().cycles
-            });
-            at
+            })
         });
         let mut last_ok_tick = 0;
         for k in 1..100_000 {

@@ -1,6 +1,9 @@
 //! Integration tests of pintwin-rtde: codec, fuzzing, the backend against the virtual
 //! controller, faults, and a third-party client's view of the virtual controller.
 
+// Helpers outside #[test] fns unwrap too; a failed unwrap is a failed test.
+#![allow(clippy::unwrap_used)]
+
 mod backend;
 mod codec;
 mod faults;

@@ -27,9 +27,18 @@ fn problem(steps: usize) -> QpProblem {
 }
 
 const STARTS: [AxisStart; 3] = [
-    AxisStart { e0_m: 0.003, v0_m_s: 0.0 },
-    AxisStart { e0_m: -0.002, v0_m_s: 0.001 },
-    AxisStart { e0_m: 0.005, v0_m_s: 0.0 },
+    AxisStart {
+        e0_m: 0.003,
+        v0_m_s: 0.0,
+    },
+    AxisStart {
+        e0_m: -0.002,
+        v0_m_s: 0.001,
+    },
+    AxisStart {
+        e0_m: 0.005,
+        v0_m_s: 0.0,
+    },
 ];
 
 /// Finite-horizon LQR with terminal cost S and no constraints: backward Riccati recursion and

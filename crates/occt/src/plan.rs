@@ -6,9 +6,9 @@ use std::time::Instant;
 use nalgebra::{UnitQuaternion, Vector3};
 use pintwin_core::{OcctParams, Pose};
 
+use crate::OcctError;
 use crate::qp::{AxisStart, QpLayout, QpOutcome, QpProblem, QpSolver};
 use crate::reach::{RestInterval, rest_interval};
-use crate::OcctError;
 
 /// Goals this far outside the exact reachable interval are infeasible without asking clarabel.
 const REACH_TOL_M: f64 = 1e-9;
@@ -117,7 +117,9 @@ impl CartesianPlan {
     /// (which is the goal at rest).
     pub fn resample(&self, period_s: f64) -> Vec<CartesianState> {
         let n = (self.duration_s() / period_s - 1e-9).ceil().max(1.0) as usize;
-        (1..=n).map(|j| self.state_at(j as f64 * period_s)).collect()
+        (1..=n)
+            .map(|j| self.state_at(j as f64 * period_s))
+            .collect()
     }
 }
 
@@ -152,7 +154,10 @@ impl Planner {
         start: &CartesianState,
     ) -> Result<[RestInterval; 3], Infeasibility> {
         let p = self.qp.problem();
-        let mut out = [RestInterval { lo_m: 0.0, hi_m: 0.0 }; 3];
+        let mut out = [RestInterval {
+            lo_m: 0.0,
+            hi_m: 0.0,
+        }; 3];
         for (axis, r) in out.iter_mut().enumerate() {
             *r = rest_interval(p, start.position_m[axis], start.velocity_m_s[axis])
                 .ok_or(Infeasibility::CannotStop { axis })?;
@@ -164,11 +169,22 @@ impl Planner {
     pub fn plan(&mut self, start: &CartesianState, goal: &Pose) -> Result<PlanOutcome, OcctError> {
         let t0 = Instant::now();
         let goal_m = goal.translation.vector;
-        if !goal_m.iter().chain(goal.rotation.coords.iter()).all(|v| v.is_finite()) {
+        if !goal_m
+            .iter()
+            .chain(goal.rotation.coords.iter())
+            .all(|v| v.is_finite())
+        {
             return Err(OcctError::NotFinite { what: "goal" });
         }
-        if !start.position_m.iter().chain(&start.velocity_m_s).all(|v| v.is_finite()) {
-            return Err(OcctError::NotFinite { what: "start state" });
+        if !start
+            .position_m
+            .iter()
+            .chain(&start.velocity_m_s)
+            .all(|v| v.is_finite())
+        {
+            return Err(OcctError::NotFinite {
+                what: "start state",
+            });
         }
         let intervals = match self.rest_intervals(start) {
             Ok(i) => i,
@@ -196,7 +212,13 @@ impl Planner {
         let steps = self.qp.problem().steps;
         let dt = self.qp.problem().dt_s;
         let accel_m_s2: Vec<Vector3<f64>> = (0..steps)
-            .map(|k| Vector3::new(sol.axes[0].u_m_s2[k], sol.axes[1].u_m_s2[k], sol.axes[2].u_m_s2[k]))
+            .map(|k| {
+                Vector3::new(
+                    sol.axes[0].u_m_s2[k],
+                    sol.axes[1].u_m_s2[k],
+                    sol.axes[2].u_m_s2[k],
+                )
+            })
             .collect();
         let mut knots = Vec::with_capacity(steps + 1);
         let mut x = *start;

@@ -114,6 +114,8 @@ pub(crate) struct QpMatrices {
     pub(crate) a: CscMatrix<f64>,
     pub(crate) b: Vec<f64>,
     pub(crate) cones: Vec<SupportedConeT<f64>>,
+    /// Rows of the equality block (the first cone).
+    #[cfg_attr(not(test), allow(dead_code))]
     pub(crate) n_eq: usize,
 }
 
@@ -146,7 +148,11 @@ impl QpProblem {
     pub(crate) fn matrices(&self, axes: usize) -> QpMatrices {
         let t = self.steps;
         let dt = self.dt_s;
-        let (nv, ne, ni) = (self.vars_per_axis(), self.eq_per_axis(), self.ineq_per_axis());
+        let (nv, ne, ni) = (
+            self.vars_per_axis(),
+            self.eq_per_axis(),
+            self.ineq_per_axis(),
+        );
         let b_u = self.b_u_m_s2 * LENGTH_SCALE;
         let b_v = self.b_v_m_s * LENGTH_SCALE;
 
@@ -283,7 +289,9 @@ impl QpSolver {
     pub fn solve(&mut self, starts: &[AxisStart; 3]) -> Result<QpOutcome, OcctError> {
         for s in starts {
             if !(s.e0_m.is_finite() && s.v0_m_s.is_finite()) {
-                return Err(OcctError::NotFinite { what: "start state" });
+                return Err(OcctError::NotFinite {
+                    what: "start state",
+                });
             }
         }
         match self.layout {

@@ -60,13 +60,16 @@ fn rollout(p: &QpProblem, e0: f64, v0: f64, u: &[f64]) -> Vec<(f64, f64)> {
 #[test]
 fn unbounded_solution_equals_dense_lqr_with_terminal_constraint() {
     for layout in [QpLayout::PerAxis, QpLayout::Block] {
-        for params in [OcctParams::insertion_default(), OcctParams {
-            v_q: 13.102,
-            v_s: 91.605,
-            horizon_s: 0.75,
-            rate_hz: 9.278,
-            ..OcctParams::default()
-        }] {
+        for params in [
+            OcctParams::insertion_default(),
+            OcctParams {
+                v_q: 13.102,
+                v_s: 91.605,
+                horizon_s: 0.75,
+                rate_hz: 9.278,
+                ..OcctParams::default()
+            },
+        ] {
             let p = QpProblem {
                 b_u_m_s2: 100.0,
                 b_v_m_s: 100.0,
@@ -74,9 +77,18 @@ fn unbounded_solution_equals_dense_lqr_with_terminal_constraint() {
             };
             let mut qp = QpSolver::new(p, layout).unwrap();
             let starts = [
-                AxisStart { e0_m: 0.012, v0_m_s: -0.003 },
-                AxisStart { e0_m: -0.02, v0_m_s: 0.0 },
-                AxisStart { e0_m: 0.001, v0_m_s: 0.01 },
+                AxisStart {
+                    e0_m: 0.012,
+                    v0_m_s: -0.003,
+                },
+                AxisStart {
+                    e0_m: -0.02,
+                    v0_m_s: 0.0,
+                },
+                AxisStart {
+                    e0_m: 0.001,
+                    v0_m_s: 0.01,
+                },
             ];
             let QpOutcome::Solved(sol) = qp.solve(&starts).unwrap() else {
                 panic!("unbounded problem must be feasible");
@@ -87,9 +99,9 @@ fn unbounded_solution_equals_dense_lqr_with_terminal_constraint() {
                     assert!((a - b).abs() < 1e-6, "{layout:?} u_{k}: {a} vs {b}");
                 }
                 let roll = rollout(&p, s.e0_m, s.v0_m_s, &reference);
-                for k in 0..=p.steps {
-                    assert!((axis.e_m[k] - roll[k].0).abs() < 1e-6);
-                    assert!((axis.v_m_s[k] - roll[k].1).abs() < 1e-6);
+                for (k, (e, v)) in roll.iter().enumerate() {
+                    assert!((axis.e_m[k] - e).abs() < 1e-6);
+                    assert!((axis.v_m_s[k] - v).abs() < 1e-6);
                 }
             }
         }
@@ -101,8 +113,12 @@ fn bounded_solution_meets_bounds_terminal_and_kkt() {
     let p = problem(0.02, 0.02);
     let mut qp = QpSolver::new(p, QpLayout::PerAxis).unwrap();
     // 4.5 mm from rest: the reach is b_u T^2 / 4 = 5 mm, so the bounds are active.
-    let start = AxisStart { e0_m: 0.0045, v0_m_s: 0.0 };
-    let QpOutcome::Solved(sol) = qp.solve(&[start, AxisStart::default(), AxisStart::default()])
+    let start = AxisStart {
+        e0_m: 0.0045,
+        v0_m_s: 0.0,
+    };
+    let QpOutcome::Solved(sol) = qp
+        .solve(&[start, AxisStart::default(), AxisStart::default()])
         .unwrap()
     else {
         panic!("4.5 mm is within reach");
@@ -113,7 +129,11 @@ fn bounded_solution_meets_bounds_terminal_and_kkt() {
         .iter()
         .filter(|u| (u.abs() - p.b_u_m_s2).abs() < 1e-6)
         .count();
-    assert!(active > 0, "the acceleration bound must be active: {:?}", axis.u_m_s2);
+    assert!(
+        active > 0,
+        "the acceleration bound must be active: {:?}",
+        axis.u_m_s2
+    );
     let roll = rollout(&p, start.e0_m, start.v0_m_s, &axis.u_m_s2);
     for u in &axis.u_m_s2 {
         assert!(u.abs() <= p.b_u_m_s2 + 1e-7, "u = {u}");
@@ -152,13 +172,24 @@ fn bounded_solution_meets_bounds_terminal_and_kkt() {
     }
     assert!(gap.abs() < gap_tol, "gap {gap} vs objective {objective}");
     for i in 0..n {
-        assert!((px[i] + atz[i]).abs() < 1e-6 * scale, "stationarity {i}: {}", px[i] + atz[i]);
+        assert!(
+            (px[i] + atz[i]).abs() < 1e-6 * scale,
+            "stationarity {i}: {}",
+            px[i] + atz[i]
+        );
     }
     for r in 0..z.len() {
-        assert!((ax[r] + s[r] - b[r]).abs() < 1e-6, "primal residual row {r}");
+        assert!(
+            (ax[r] + s[r] - b[r]).abs() < 1e-6,
+            "primal residual row {r}"
+        );
         if r >= mats.n_eq {
             assert!(z[r] >= -1e-9 && s[r] >= -1e-9, "cone row {r}");
-            assert!((s[r] * z[r]).abs() < gap_tol, "complementarity row {r}: {}", s[r] * z[r]);
+            assert!(
+                (s[r] * z[r]).abs() < gap_tol,
+                "complementarity row {r}: {}",
+                s[r] * z[r]
+            );
         }
     }
 }
@@ -168,12 +199,22 @@ fn goal_beyond_reach_is_infeasible() {
     let p = problem(0.02, 0.02);
     for layout in [QpLayout::PerAxis, QpLayout::Block] {
         let mut qp = QpSolver::new(p, layout).unwrap();
-        let far = AxisStart { e0_m: 0.006, v0_m_s: 0.0 };
-        let out = qp.solve(&[AxisStart::default(), AxisStart::default(), far]).unwrap();
+        let far = AxisStart {
+            e0_m: 0.006,
+            v0_m_s: 0.0,
+        };
+        let out = qp
+            .solve(&[AxisStart::default(), AxisStart::default(), far])
+            .unwrap();
         assert_eq!(out, QpOutcome::Infeasible, "{layout:?}");
         // and the solver recovers for a reachable start afterwards
-        let near = AxisStart { e0_m: 0.003, v0_m_s: 0.0 };
-        let out = qp.solve(&[AxisStart::default(), AxisStart::default(), near]).unwrap();
+        let near = AxisStart {
+            e0_m: 0.003,
+            v0_m_s: 0.0,
+        };
+        let out = qp
+            .solve(&[AxisStart::default(), AxisStart::default(), near])
+            .unwrap();
         assert!(matches!(out, QpOutcome::Solved(_)), "{layout:?}");
     }
 }
@@ -181,8 +222,19 @@ fn goal_beyond_reach_is_infeasible() {
 #[test]
 fn axis_at_rest_at_its_goal_stays_exactly_there() {
     let mut qp = QpSolver::new(problem(0.02, 0.02), QpLayout::PerAxis).unwrap();
-    let z = AxisStart { e0_m: 0.0, v0_m_s: 0.0 };
-    let QpOutcome::Solved(sol) = qp.solve(&[z, z, AxisStart { e0_m: 0.004, v0_m_s: 0.0 }])
+    let z = AxisStart {
+        e0_m: 0.0,
+        v0_m_s: 0.0,
+    };
+    let QpOutcome::Solved(sol) = qp
+        .solve(&[
+            z,
+            z,
+            AxisStart {
+                e0_m: 0.004,
+                v0_m_s: 0.0,
+            },
+        ])
         .unwrap()
     else {
         panic!("feasible");

@@ -8,10 +8,10 @@ use nalgebra::Vector3;
 use pintwin_core::{ArmCommand, ArmState, JointTrajectory, Joints, OcctParams, Pose};
 use pintwin_kinematics::UrKinematics;
 
+use crate::OcctError;
 use crate::joint::{JointFailure, JointOptions, JointOutcome, joint_trajectory};
 use crate::plan::{CartesianPlan, CartesianState, Infeasibility, PlanOutcome, Planner};
 use crate::reach::RestInterval;
-use crate::OcctError;
 
 /// Options of the replan policy. Defaults are project choices (the paper gives none).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -25,7 +25,10 @@ fn inference(c: &mut Criterion) {
         };
         after_failures.report_failure(offset);
     }
-    for (name, pim) in [("first_attempt", fresh), ("after_5_failures", after_failures)] {
+    for (name, pim) in [
+        ("first_attempt", fresh),
+        ("after_5_failures", after_failures),
+    ] {
         c.bench_function(&format!("pim_inference_default_{name}"), |b| {
             b.iter_batched(
                 || pim.clone(),

@@ -11,7 +11,7 @@ pub enum Proposer {
     /// The probabilistic inference module.
     Pim(Box<Pim>),
     /// The random baseline.
-    Random(RandomBaseline),
+    Random(Box<RandomBaseline>),
 }
 
 impl Proposer {
@@ -34,12 +34,12 @@ impl Proposer {
         seed: u64,
     ) -> Result<Self, PimError> {
         Ok(match params.proposer {
-            ProposerKind::Pim => {
-                Self::Pim(Box::new(Pim::with_options(component, board, params, options, seed)?))
-            }
+            ProposerKind::Pim => Self::Pim(Box::new(Pim::with_options(
+                component, board, params, options, seed,
+            )?)),
             ProposerKind::Random => {
                 params.validate("pim")?;
-                Self::Random(RandomBaseline::new(params, seed))
+                Self::Random(Box::new(RandomBaseline::new(params, seed)))
             }
         })
     }

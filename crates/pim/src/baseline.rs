@@ -38,7 +38,10 @@ impl GoalProposer for RandomBaseline {
             None => self.perception.sample(&mut self.rng),
         };
         self.pending = Some(offset_xy_m);
-        Proposal::Attempt(Attempt { offset_xy_m, success_probability: None })
+        Proposal::Attempt(Attempt {
+            offset_xy_m,
+            success_probability: None,
+        })
     }
 
     fn report_failure(&mut self, _offset_xy_m: Vector2<f64>) {

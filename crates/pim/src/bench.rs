@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use nalgebra::Vector2;
-use pintwin_core::{BoardSpec, ComponentSpec, PimParams, PinDefects, ProposerKind};
+use pintwin_core::{BoardSpec, ComponentSpec, DefectPrior, PimParams, PinDefects, ProposerKind};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -27,7 +27,8 @@ pub enum TaskKind {
 }
 
 /// Settings of one benchmark run. Defaults: the paper's setting (100 tasks, 20 trials, the
-/// 2 x 4 socket with 0.6 mm pins in 1.0 mm holes, perception error 0.3 mm).
+/// 2 x 4 socket with 0.6 mm pins in 1.0 mm holes, perception error 0.3 mm) with slightly bent
+/// pins: [`BenchConfig::slightly_bent_dip8`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct BenchConfig {
     /// Number of tasks (default 100).
@@ -60,12 +61,26 @@ impl Default for BenchConfig {
             seed: 0,
             max_trials: 20,
             params: PimParams::default(),
-            component: ComponentSpec::paper_dip8(),
+            component: Self::slightly_bent_dip8(),
             board: BoardSpec::paper_board(),
             true_sigma_xy_m: [0.0003, 0.0003],
             min_bent_pins: 1,
             kind: TaskKind::Defective,
             pim_options: PimOptions::default(),
+        }
+    }
+}
+
+impl BenchConfig {
+    /// The paper's DIP-8 socket whose pins are bent with probability 0.1 each by up to
+    /// 0.15 mm (three quarters of the 0.2 mm clearance), the benchmark's defect prior.
+    pub fn slightly_bent_dip8() -> ComponentSpec {
+        ComponentSpec {
+            defect_prior: DefectPrior {
+                bent_probability: 0.1,
+                max_bend_m: 0.00015,
+            },
+            ..ComponentSpec::paper_dip8()
         }
     }
 }
@@ -115,9 +130,16 @@ pub struct BenchReport {
 /// Generates the task set of `config` (deterministic in `config.seed`).
 pub fn tasks(config: &BenchConfig) -> Result<Vec<BenchTask>, PimError> {
     let geometry = PinGeometry::new(&config.component, &config.board)?;
-    for (key, v) in [("true_sigma_xy_m[0]", config.true_sigma_xy_m[0]), ("true_sigma_xy_m[1]", config.true_sigma_xy_m[1])] {
+    for (key, v) in [
+        ("true_sigma_xy_m[0]", config.true_sigma_xy_m[0]),
+        ("true_sigma_xy_m[1]", config.true_sigma_xy_m[1]),
+    ] {
         if !(v.is_finite() && v >= 0.0) {
-            return Err(PimError::BenchSetting { key, value: v, expected: "a finite length >= 0" });
+            return Err(PimError::BenchSetting {
+                key,
+                value: v,
+                expected: "a finite length >= 0",
+            });
         }
     }
     let pins = geometry.pin_count();
@@ -129,7 +151,10 @@ pub fn tasks(config: &BenchConfig) -> Result<Vec<BenchTask>, PimError> {
         });
     }
     let defect_model = DefectModel::new(config.component.defect_prior.clone(), pins);
-    let perception = PerceptionModel { sigma_x_m: config.true_sigma_xy_m[0], sigma_y_m: config.true_sigma_xy_m[1] };
+    let perception = PerceptionModel {
+        sigma_x_m: config.true_sigma_xy_m[0],
+        sigma_y_m: config.true_sigma_xy_m[1],
+    };
     let c = geometry.clearance_m();
     const DRAWS: usize = 100_000;
     (0..config.tasks)
@@ -144,7 +169,8 @@ pub fn tasks(config: &BenchConfig) -> Result<Vec<BenchTask>, PimError> {
                         let pin = rng.random_range(0..pins);
                         let angle = rng.random::<f64>() * std::f64::consts::TAU;
                         let length = 2.0 * c + c * (1.0 - rng.random::<f64>());
-                        defects.tip_offsets_m[pin] = Vector2::new(angle.cos(), angle.sin()) * length;
+                        defects.tip_offsets_m[pin] =
+                            Vector2::new(angle.cos(), angle.sin()) * length;
                         true
                     }
                 };
@@ -153,7 +179,10 @@ pub fn tasks(config: &BenchConfig) -> Result<Vec<BenchTask>, PimError> {
                 }
                 let oracle = GeometricOracle::new(&geometry, &defects, board_offset_xy_m)?;
                 if oracle.insertable() == (config.kind == TaskKind::Defective) {
-                    return Ok(BenchTask { defects, board_offset_xy_m });
+                    return Ok(BenchTask {
+                        defects,
+                        board_offset_xy_m,
+                    });
                 }
             }
             Err(PimError::NoBenchTask { attempts: DRAWS })
@@ -165,13 +194,20 @@ pub fn tasks(config: &BenchConfig) -> Result<Vec<BenchTask>, PimError> {
 /// thread (wall times are single-core).
 pub fn run(config: &BenchConfig) -> Result<BenchReport, PimError> {
     if config.max_trials == 0 {
-        return Err(PimError::BenchSetting { key: "max_trials", value: 0.0, expected: "at least 1" });
+        return Err(PimError::BenchSetting {
+            key: "max_trials",
+            value: 0.0,
+            expected: "at least 1",
+        });
     }
     let tasks = tasks(config)?;
     let geometry = PinGeometry::new(&config.component, &config.board)?;
     let mut stats = Vec::with_capacity(2);
     for (salt, kind) in [(2, ProposerKind::Pim), (3, ProposerKind::Random)] {
-        let params = PimParams { proposer: kind, ..config.params };
+        let params = PimParams {
+            proposer: kind,
+            ..config.params
+        };
         let mut runs = Vec::with_capacity(tasks.len());
         for (i, task) in tasks.iter().enumerate() {
             let oracle = GeometricOracle::new(&geometry, &task.defects, task.board_offset_xy_m)?;
@@ -187,8 +223,12 @@ pub fn run(config: &BenchConfig) -> Result<BenchReport, PimError> {
         }
         stats.push(summarise(&runs, config.max_trials));
     }
-    let baseline = stats.pop().unwrap_or_else(|| summarise(&[], config.max_trials));
-    let pim = stats.pop().unwrap_or_else(|| summarise(&[], config.max_trials));
+    let baseline = stats
+        .pop()
+        .unwrap_or_else(|| summarise(&[], config.max_trials));
+    let pim = stats
+        .pop()
+        .unwrap_or_else(|| summarise(&[], config.max_trials));
     Ok(BenchReport { pim, baseline })
 }
 
@@ -209,8 +249,18 @@ pub struct TaskRun {
 
 /// Runs one proposer on one task: propose, judge by the oracle, report failures, up to
 /// `max_trials` trials.
-pub fn run_task<P: GoalProposer>(proposer: &mut P, oracle: &GeometricOracle, max_trials: u32) -> TaskRun {
-    let mut run = TaskRun { inserted: false, judged_uninsertable: false, trials: 0, compute_s: Vec::new(), checks: 0 };
+pub fn run_task<P: GoalProposer>(
+    proposer: &mut P,
+    oracle: &GeometricOracle,
+    max_trials: u32,
+) -> TaskRun {
+    let mut run = TaskRun {
+        inserted: false,
+        judged_uninsertable: false,
+        trials: 0,
+        compute_s: Vec::new(),
+        checks: 0,
+    };
     while run.trials < max_trials {
         let start = Instant::now();
         let proposal = proposer.propose();
@@ -236,7 +286,10 @@ pub fn run_task<P: GoalProposer>(proposer: &mut P, oracle: &GeometricOracle, max
 fn summarise(runs: &[TaskRun], max_trials: u32) -> ProposerStats {
     let n = runs.len().max(1) as f64;
     let successes: Vec<&TaskRun> = runs.iter().filter(|r| r.inserted).collect();
-    let mut times: Vec<f64> = runs.iter().flat_map(|r| r.compute_s.iter().copied()).collect();
+    let mut times: Vec<f64> = runs
+        .iter()
+        .flat_map(|r| r.compute_s.iter().copied())
+        .collect();
     times.sort_by(f64::total_cmp);
     let p99 = if times.is_empty() {
         0.0
@@ -251,7 +304,11 @@ fn summarise(runs: &[TaskRun], max_trials: u32) -> ProposerStats {
             .sum::<f64>()
             / n,
         success_rate: successes.len() as f64 / n,
-        mean_compute_s: if times.is_empty() { 0.0 } else { total_time / times.len() as f64 },
+        mean_compute_s: if times.is_empty() {
+            0.0
+        } else {
+            total_time / times.len() as f64
+        },
         p99_compute_s: p99,
         mean_trials_to_success: if successes.is_empty() {
             0.0

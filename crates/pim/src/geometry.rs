@@ -88,7 +88,10 @@ impl GeometricOracle {
         }
         let mut centres_m = Vec::with_capacity(geometry.pin_count());
         geometry.centres_into(&defects.tip_offsets_m, board_offset_xy_m, &mut centres_m);
-        Ok(Self { centres_m, clearance_m: geometry.clearance_m() })
+        Ok(Self {
+            centres_m,
+            clearance_m: geometry.clearance_m(),
+        })
     }
 
     /// The oracle of an episode's hidden truth: the board offset is the XY translation from
@@ -104,7 +107,9 @@ impl GeometricOracle {
     /// allocation; one distance check per pin at most.
     pub fn inserts(&self, offset_xy_m: Vector2<f64>) -> bool {
         let c2 = self.clearance_m * self.clearance_m;
-        self.centres_m.iter().all(|t| (offset_xy_m - t).norm_squared() <= c2)
+        self.centres_m
+            .iter()
+            .all(|t| (offset_xy_m - t).norm_squared() <= c2)
     }
 
     /// Signed margin (m): the clearance minus the largest pin-tip-to-hole-centre distance;
@@ -171,7 +176,11 @@ fn circle_through(a: Vector2<f64>, b: Vector2<f64>, c: Vector2<f64>) -> (Vector2
         let pairs = [(a, b), (a, c), (b, c)];
         let (p, q) = pairs
             .into_iter()
-            .max_by(|x, y| (x.0 - x.1).norm_squared().total_cmp(&(y.0 - y.1).norm_squared()))
+            .max_by(|x, y| {
+                (x.0 - x.1)
+                    .norm_squared()
+                    .total_cmp(&(y.0 - y.1).norm_squared())
+            })
             .unwrap_or((a, b));
         return ((p + q) * 0.5, (p - q).norm() * 0.5);
     }
@@ -188,11 +197,19 @@ mod tests {
     fn enclosing_circle_of_known_sets() {
         let (c, r) = enclosing_circle(&[Vector2::new(1.0, 0.0)]);
         assert_eq!((c, r), (Vector2::new(1.0, 0.0), 0.0));
-        let (c, r) = enclosing_circle(&[Vector2::new(-1.0, 0.0), Vector2::new(1.0, 0.0), Vector2::new(0.0, 0.5)]);
+        let (c, r) = enclosing_circle(&[
+            Vector2::new(-1.0, 0.0),
+            Vector2::new(1.0, 0.0),
+            Vector2::new(0.0, 0.5),
+        ]);
         assert!(c.norm() < 1e-12 && (r - 1.0).abs() < 1e-12);
         // Equilateral triangle: circumcircle.
         let s = 3f64.sqrt();
-        let tri = [Vector2::new(0.0, 1.0), Vector2::new(-s / 2.0, -0.5), Vector2::new(s / 2.0, -0.5)];
+        let tri = [
+            Vector2::new(0.0, 1.0),
+            Vector2::new(-s / 2.0, -0.5),
+            Vector2::new(s / 2.0, -0.5),
+        ];
         let (c, r) = enclosing_circle(&tri);
         assert!(c.norm() < 1e-12 && (r - 1.0).abs() < 1e-12);
         // Every point is inside, and no smaller circle about a nearby centre would do.
@@ -204,7 +221,11 @@ mod tests {
             .collect();
         let (c, r) = enclosing_circle(&pts);
         assert!(pts.iter().all(|p| (p - c).norm() <= r + 1e-9));
-        for d in [Vector2::new(1e-3, 0.0), Vector2::new(0.0, 1e-3), Vector2::new(-1e-3, -1e-3)] {
+        for d in [
+            Vector2::new(1e-3, 0.0),
+            Vector2::new(0.0, 1e-3),
+            Vector2::new(-1e-3, -1e-3),
+        ] {
             let worst = pts.iter().map(|p| (p - c - d).norm()).fold(0.0, f64::max);
             assert!(worst >= r - 1e-12);
         }

@@ -64,7 +64,10 @@ pub struct PerceptionModel {
 impl PerceptionModel {
     /// The model with the PIM's `Sigma_x`, `Sigma_y`.
     pub fn from_params(params: &PimParams) -> Self {
-        Self { sigma_x_m: params.sigma_x_m, sigma_y_m: params.sigma_y_m }
+        Self {
+            sigma_x_m: params.sigma_x_m,
+            sigma_y_m: params.sigma_y_m,
+        }
     }
 
     /// One draw of the board's XY offset (m).
@@ -83,7 +86,10 @@ mod tests {
 
     #[test]
     fn defect_draws_follow_the_prior() {
-        let prior = DefectPrior { bent_probability: 0.25, max_bend_m: 0.0004 };
+        let prior = DefectPrior {
+            bent_probability: 0.25,
+            max_bend_m: 0.0004,
+        };
         let model = DefectModel::new(prior, 8);
         let mut rng = ChaCha8Rng::seed_from_u64(1);
         let (mut bent, mut total, mut length_sum) = (0usize, 0usize, 0.0);
@@ -101,12 +107,18 @@ mod tests {
         let p = bent as f64 / total as f64;
         assert!((p - 0.25).abs() < 0.01, "bent fraction {p}");
         let mean_length = length_sum / bent as f64;
-        assert!((mean_length - 0.0002).abs() < 0.00001, "mean bend {mean_length}");
+        assert!(
+            (mean_length - 0.0002).abs() < 0.00001,
+            "mean bend {mean_length}"
+        );
     }
 
     #[test]
     fn perception_sigma_is_a_standard_deviation() {
-        let model = PerceptionModel { sigma_x_m: 0.0003, sigma_y_m: 0.0001 };
+        let model = PerceptionModel {
+            sigma_x_m: 0.0003,
+            sigma_y_m: 0.0001,
+        };
         let mut rng = ChaCha8Rng::seed_from_u64(2);
         let n = 20_000;
         let draws: Vec<_> = (0..n).map(|_| model.sample(&mut rng)).collect();

@@ -22,13 +22,17 @@ pub struct PimOptions {
     /// Prior probability `q` that the part has a gross defect the defect prior does not
     /// describe (a pin bent beyond any insertable shape), under which no offset inserts.
     /// Every failure makes this hypothesis relatively more likely; it is what lets the success
-    /// probability of un-insertable parts fall below the threshold. Project default 0.05.
+    /// probability of un-insertable parts fall below the threshold. Project default 0.35, chosen
+    /// on the benchmark (see the README) so that parts with a pin bent beyond twice the
+    /// clearance are judged un-insertable within 20 trials.
     pub gross_defect_probability: f64,
 }
 
 impl Default for PimOptions {
     fn default() -> Self {
-        Self { gross_defect_probability: 0.05 }
+        Self {
+            gross_defect_probability: 0.35,
+        }
     }
 }
 
@@ -85,8 +89,13 @@ impl Pim {
         let defects = DefectModel::new(component.defect_prior.clone(), geometry.pin_count());
         let perception = PerceptionModel::from_params(params);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let samples =
-            SampleSet::draw(&geometry, &defects, &perception, params.n_smp as usize, &mut rng);
+        let samples = SampleSet::draw(
+            &geometry,
+            &defects,
+            &perception,
+            params.n_smp as usize,
+            &mut rng,
+        );
         let sigma_m = params.sigma_x_m.max(params.sigma_y_m);
         let c = geometry.clearance_m();
         Ok(Self {
@@ -150,12 +159,18 @@ impl Pim {
     fn infer(&mut self) -> Proposal {
         let alive = self.samples.alive();
         if alive == 0 {
-            return Proposal::Uninsertable { best_success_probability: 0.0 };
+            return Proposal::Uninsertable {
+                best_success_probability: 0.0,
+            };
         }
         let mut best = (Vector2::zeros(), f64::INFINITY, 0u32);
         let starts = START_CANDIDATES.min(alive);
         for k in 0..=starts {
-            let u = if k == 0 { Vector2::zeros() } else { self.samples.fit((k - 1) * alive / starts) };
+            let u = if k == 0 {
+                Vector2::zeros()
+            } else {
+                self.samples.fit((k - 1) * alive / starts)
+            };
             let (fitness, feasible) = self.evaluate(u);
             if fitness < best.1 {
                 best = (u, fitness, feasible);
@@ -191,9 +206,14 @@ impl Pim {
         let (offset_xy_m, _, feasible) = best;
         let success_probability = self.success_probability(feasible);
         if success_probability < self.params.min_success_probability || feasible == 0 {
-            return Proposal::Uninsertable { best_success_probability: success_probability };
+            return Proposal::Uninsertable {
+                best_success_probability: success_probability,
+            };
         }
-        Proposal::Attempt(Attempt { offset_xy_m, success_probability: Some(success_probability) })
+        Proposal::Attempt(Attempt {
+            offset_xy_m,
+            success_probability: Some(success_probability),
+        })
     }
 }
 

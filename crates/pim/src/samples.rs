@@ -119,7 +119,11 @@ impl SampleSet {
         for block in &self.blocks {
             let k = block.centres_per_draw;
             let stride = k * LANES;
-            for (bx, by) in block.xs.chunks_exact(stride).zip(block.ys.chunks_exact(stride)) {
+            for (bx, by) in block
+                .xs
+                .chunks_exact(stride)
+                .zip(block.ys.chunks_exact(stride))
+            {
                 let mut worst = [0.0f64; LANES];
                 for j in 0..k {
                     let (cx, cy) = (&bx[j * LANES..][..LANES], &by[j * LANES..][..LANES]);
@@ -175,9 +179,17 @@ impl SampleSet {
 
     /// Rebuilds the scoring blocks from the surviving draws.
     fn pack(&mut self) {
-        let max_k = self.starts.windows(2).map(|w| w[1] - w[0]).max().unwrap_or(0);
+        let max_k = self
+            .starts
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .max()
+            .unwrap_or(0);
         let mut blocks: Vec<Block> = (1..=max_k)
-            .map(|k| Block { centres_per_draw: k, ..Block::default() })
+            .map(|k| Block {
+                centres_per_draw: k,
+                ..Block::default()
+            })
             .collect();
         let mut pending: Vec<Vec<usize>> = vec![Vec::new(); max_k];
         for (s, w) in self.starts.windows(2).enumerate() {
@@ -190,7 +202,10 @@ impl SampleSet {
                 block.xs.resize(base + k * LANES, FAR_M);
                 block.ys.resize(base + k * LANES, FAR_M);
                 for (l, &s) in group.iter().enumerate() {
-                    for (j, t) in self.centres[self.starts[s]..self.starts[s + 1]].iter().enumerate() {
+                    for (j, t) in self.centres[self.starts[s]..self.starts[s + 1]]
+                        .iter()
+                        .enumerate()
+                    {
                         block.xs[base + j * LANES + l] = t.x;
                         block.ys[base + j * LANES + l] = t.y;
                     }
@@ -214,10 +229,16 @@ mod tests {
     #[test]
     fn packed_score_matches_the_plain_definition() {
         let mut component = ComponentSpec::paper_dip8();
-        component.defect_prior = DefectPrior { bent_probability: 0.3, max_bend_m: 0.0003 };
+        component.defect_prior = DefectPrior {
+            bent_probability: 0.3,
+            max_bend_m: 0.0003,
+        };
         let geometry = PinGeometry::new(&component, &BoardSpec::paper_board()).unwrap();
         let defects = DefectModel::new(component.defect_prior.clone(), 8);
-        let perception = PerceptionModel { sigma_x_m: 0.0003, sigma_y_m: 0.0002 };
+        let perception = PerceptionModel {
+            sigma_x_m: 0.0003,
+            sigma_y_m: 0.0002,
+        };
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let mut set = SampleSet::draw(&geometry, &defects, &perception, 203, &mut rng);
         let c2 = set.clearance_sq;
@@ -228,12 +249,19 @@ mod tests {
                 let got = set.score(u, &mut checks);
                 let (mut feasible, mut depth) = (0, 0.0);
                 for w in set.starts.windows(2) {
-                    let d2 = set.centres[w[0]..w[1]].iter().map(|t| (u - t).norm_squared()).fold(0.0, f64::max);
+                    let d2 = set.centres[w[0]..w[1]]
+                        .iter()
+                        .map(|t| (u - t).norm_squared())
+                        .fold(0.0, f64::max);
                     feasible += u32::from(d2 <= c2);
                     depth += ((c2 - d2) / (4.0 * c2)).max(-1.0);
                 }
                 assert_eq!(got.feasible, feasible, "round {round} k {k}");
-                assert!((got.depth_sum - depth).abs() < 1e-9, "{} vs {depth}", got.depth_sum);
+                assert!(
+                    (got.depth_sum - depth).abs() < 1e-9,
+                    "{} vs {depth}",
+                    got.depth_sum
+                );
                 assert_eq!(checks, set.centres.len() as u64);
             }
             let mut checks = 0;

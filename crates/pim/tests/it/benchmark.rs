@@ -1,29 +1,102 @@
-//! The PIM against the random baseline on the paper's benchmark.
+//! The PIM against the random baseline on the benchmark of the paper's PIM learning, and the
+//! recognition of un-insertable parts.
 
 use pintwin_core::PimParams;
-use pintwin_pim::PimOptions;
 use pintwin_pim::bench::{self, BenchConfig, TaskKind};
 
+/// The paper's learned PIM parameters (its Table I).
 fn learned() -> PimParams {
-    PimParams { n_smp: 334, n_gen: 2, n_pop: 44, n_elite: 15, sigma_x_m: 0.000405, sigma_y_m: 0.000363, ..PimParams::default() }
+    PimParams {
+        n_smp: 334,
+        n_gen: 2,
+        n_pop: 44,
+        n_elite: 15,
+        sigma_x_m: 0.000405,
+        sigma_y_m: 0.000363,
+        ..PimParams::default()
+    }
+}
+
+fn compare(name: &str, params: PimParams) -> (f64, f64) {
+    let report = bench::run(&BenchConfig {
+        params,
+        ..BenchConfig::default()
+    })
+    .unwrap();
+    println!("{name}: {}", serde_json::to_string(&report).unwrap());
+    (report.pim.mean_trials, report.baseline.mean_trials)
 }
 
 #[test]
-fn print_all() {
-    let qs: Vec<f64> = std::env::var("QS").unwrap_or("0.05".into()).split(',').map(|s| s.parse().unwrap()).collect();
-    let mb: f64 = std::env::var("MB").unwrap_or("0.0003".into()).parse().unwrap();
-    let bp: f64 = std::env::var("BP").unwrap_or("0.1".into()).parse().unwrap();
-    let mut component = pintwin_core::ComponentSpec::paper_dip8();
-    component.defect_prior = pintwin_core::DefectPrior { bent_probability: bp, max_bend_m: mb };
-    for q in qs {
-        let pim_options = PimOptions { gross_defect_probability: q };
-    let ns: u32 = std::env::var("NS").unwrap_or("500".into()).parse().unwrap();
-    let ng: u32 = std::env::var("NG").unwrap_or("10".into()).parse().unwrap();
-    for (name, params) in [("default", PimParams { n_smp: ns, n_gen: ng, ..PimParams::default() }), ("learned", learned())] {
-        let r = bench::run(&BenchConfig { params, pim_options, component: component.clone(), ..Default::default() }).unwrap();
-        println!("q={q} {name}: pim L {:.2} succ {:.2} Lsucc {:.2} unins {:.2} t {:.2e} p99 {:.2e}| base L {:.2} succ {:.2} Lsucc {:.2}", r.pim.mean_trials, r.pim.success_rate, r.pim.mean_trials_to_success, r.pim.uninsertable_rate, r.pim.mean_compute_s, r.pim.p99_compute_s, r.baseline.mean_trials, r.baseline.success_rate, r.baseline.mean_trials_to_success);
-        let r = bench::run(&BenchConfig { params, pim_options, component: component.clone(), kind: TaskKind::Uninsertable, ..Default::default() }).unwrap();
-        println!("q={q} {name} uninsertable: recognised {:.2}", r.pim.uninsertable_rate);
+fn pim_beats_the_baseline_by_the_papers_margin_at_default_parameters() {
+    let (pim, baseline) = compare("default", PimParams::default());
+    assert!(
+        baseline - pim >= 0.9,
+        "PIM {pim} vs baseline {baseline} trials"
+    );
+}
+
+#[test]
+fn pim_beats_the_baseline_with_the_papers_learned_parameters() {
+    let (pim, baseline) = compare("learned", learned());
+    assert!(
+        baseline - pim >= 0.9,
+        "PIM {pim} vs baseline {baseline} trials"
+    );
+}
+
+#[test]
+fn uninsertable_parts_are_recognised_within_20_trials() {
+    let config = BenchConfig {
+        kind: TaskKind::Uninsertable,
+        ..BenchConfig::default()
+    };
+    let report = bench::run(&config).unwrap();
+    println!(
+        "uninsertable, default: {}",
+        serde_json::to_string(&report.pim).unwrap()
+    );
+    assert_eq!(report.pim.success_rate, 0.0);
+    assert!(
+        report.pim.uninsertable_rate >= 0.9,
+        "recognised {}",
+        report.pim.uninsertable_rate
+    );
+    assert_eq!(report.baseline.uninsertable_rate, 0.0);
+}
+
+#[test]
+fn report_json_has_the_agreed_keys_and_is_deterministic_in_its_counts() {
+    let config = BenchConfig {
+        tasks: 5,
+        seed: 11,
+        ..BenchConfig::default()
+    };
+    let a = bench::run(&config).unwrap();
+    let b = bench::run(&config).unwrap();
+    assert_eq!(a.pim.mean_trials, b.pim.mean_trials);
+    assert_eq!(a.pim.mean_task_checks, b.pim.mean_task_checks);
+    let json: serde_json::Value = serde_json::to_value(&a).unwrap();
+    for who in ["pim", "baseline"] {
+        for key in [
+            "mean_trials",
+            "success_rate",
+            "mean_compute_s",
+            "p99_compute_s",
+            "mean_task_checks",
+        ] {
+            assert!(json[who][key].is_number(), "{who}.{key} in {json}");
+        }
     }
-    }
+    // Same seed, same tasks.
+    assert_eq!(
+        bench::tasks(&config).unwrap(),
+        bench::tasks(&config).unwrap()
+    );
+    assert!(
+        bench::tasks(&config)
+            .unwrap()
+            .iter()
+            .all(|t| t.defects.bent_count(0.0) >= 1)
+    );
 }

@@ -4,3 +4,5 @@
 #![allow(clippy::unwrap_used)]
 
 mod benchmark;
+mod inference;
+mod oracle;

@@ -46,7 +46,7 @@ fn base() -> String {
 [task]
 component = "{c}"
 board = "{b}"
-perceived_board_xyz_m = [0.0, -0.7, 0.05]
+perceived_board_xyz_m = [-0.8, -0.16, 0.05]
 "#,
         c = assets.join("components/dip8-socket.toml").display(),
         b = assets.join("boards/dip8-board-1mm.toml").display(),
@@ -117,7 +117,7 @@ fn bad_scenarios_are_rejected_with_file_key_and_expectation() {
         ),
         (
             "missing key",
-            b.replace("perceived_board_xyz_m = [0.0, -0.7, 0.05]\n", ""),
+            b.replace("perceived_board_xyz_m = [-0.8, -0.16, 0.05]\n", ""),
             vec![],
             vec!["missing field", "perceived_board_xyz_m"],
         ),

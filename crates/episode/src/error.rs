@@ -31,3 +31,29 @@ pub enum ScenarioError {
         source: pintwin_core::SpecError,
     },
 }
+
+/// What stops an episode from running (a finished but failed insertion is not an error).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum EpisodeError {
+    /// The arm failed or a safety layer stopped it.
+    #[error("arm: {0}")]
+    Arm(#[from] pintwin_core::ArmError),
+    /// The tracker failed numerically.
+    #[error("tracker: {0}")]
+    Occt(#[from] pintwin_occt::OcctError),
+    /// The agent was misused or misconfigured.
+    #[error("agent: {0}")]
+    Sia(#[from] pintwin_sia::SiaError),
+    /// The proposer could not be built.
+    #[error("proposer: {0}")]
+    Pim(#[from] pintwin_pim::PimError),
+    /// The start pose cannot be reached.
+    #[error("start pose at {position_m:?} m is not reachable: {why}")]
+    StartUnreachable {
+        /// The start tool position.
+        position_m: [f64; 3],
+        /// The IK outcome.
+        why: String,
+    },
+}

@@ -381,7 +381,7 @@ impl Scenario {
             task: DefaultsTask {
                 component: "../assets/components/dip8-socket.toml",
                 board: "../assets/boards/dip8-board-1mm.toml",
-                perceived_board_xyz_m: [0.0, -0.7, 0.05],
+                perceived_board_xyz_m: [-0.8, -0.16, 0.05],
                 perceived_board_yaw_rad: 0.0,
                 insertion_depth_m: 0.00255,
                 start_height_m: DEFAULT_START_HEIGHT_M,

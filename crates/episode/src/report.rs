@@ -1,0 +1,143 @@
+//! The episode report and the paper's two rewards.
+
+use serde::{Deserialize, Serialize};
+
+/// Deterministic compute cost of one geometric pin check (s): the unit that turns the PIM's
+/// check count into `t_comp`, calibrated once on the development machine by the PIM inference
+/// bench (see the PIM crate's README), so rewards do not depend on machine load.
+pub const SECONDS_PER_PIN_CHECK: f64 = 2.0e-9;
+
+/// Wrist force above which contact counts as sustained in the report (N), the paper's 5 N.
+pub const SUSTAINED_FORCE_N: f64 = 5.0;
+
+/// One attempt as the report shows it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AttemptReport {
+    /// Attempt number, from 1.
+    pub attempt: u32,
+    /// The insertion goal's offset from the perceived pose (m).
+    pub goal_offset_xy_m: [f64; 2],
+    /// The proposer's success probability for it.
+    pub success_probability: f64,
+    /// `inserted`, `collision`, `out_of_tolerance` or `infeasible` (or `open` if the episode
+    /// stopped during it).
+    pub outcome: String,
+    /// Largest wrist force during the attempt (N).
+    pub peak_force_n: f64,
+    /// Time in the insertion state during the attempt (s).
+    pub insertion_time_s: f64,
+}
+
+/// One sample of the executed trajectory (at the agent's rate).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TracePoint {
+    /// Time since the episode started (s).
+    pub time_s: f64,
+    /// Measured tool position (world, m).
+    pub tool_xyz_m: [f64; 3],
+    /// Wrist force magnitude (N).
+    pub force_n: f64,
+    /// The agent's state.
+    pub state: String,
+}
+
+/// Everything one episode measured.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeReport {
+    /// Whether the socket was inserted.
+    pub success: bool,
+    /// `inserted`, `uninsertable`, `gave_up` or `timeout`.
+    pub outcome: String,
+    /// Why the episode ended, in words.
+    pub reason: String,
+    /// Insertion attempts made.
+    pub attempts: u32,
+    /// The paper's t_insert: time in the insertion state, OCCT compute included (s).
+    pub t_insert_s: f64,
+    /// Collisions (force above the threshold).
+    pub collisions: u32,
+    /// Largest wrist force over the episode (N).
+    pub peak_force_n: f64,
+    /// Total time with the wrist force above 5 N (s).
+    pub time_above_5n_s: f64,
+    /// Longest single stretch above 5 N (s).
+    pub longest_above_5n_s: f64,
+    /// Plans the tracker could not make.
+    pub infeasible_plans: u32,
+    /// Pins bent permanently, when the backend knows (the twin does).
+    pub damaged_pins: Option<usize>,
+    /// Simulated (or controller) time the episode covered (s).
+    pub duration_s: f64,
+    /// Plans made and their total compute time (s).
+    pub plans: u32,
+    /// Total OCCT compute time (s).
+    pub plan_compute_s: f64,
+    /// The PIM's deterministic compute count (pin checks).
+    pub pim_checks: u64,
+    /// t_comp from the deterministic cost model (s).
+    pub t_comp_s: f64,
+    /// Per attempt.
+    pub attempt_log: Vec<AttemptReport>,
+    /// The executed trajectory at the agent's rate.
+    pub trajectory: Vec<TracePoint>,
+    /// R = -t_insert^2 - 10 C - 0.1 F - 100 1_infeas - 100 1_fail (the OCCT/SIA reward).
+    pub reward_insertion: f64,
+    /// R = -100 1_fail - 2 L - t_comp (the PIM reward).
+    pub reward_pim: f64,
+}
+
+impl EpisodeReport {
+    /// Fills in both rewards from the other fields.
+    pub fn compute_rewards(&mut self) {
+        let fail = if self.success { 0.0 } else { 1.0 };
+        let infeas = if self.infeasible_plans > 0 { 1.0 } else { 0.0 };
+        self.reward_insertion = -self.t_insert_s.powi(2)
+            - 10.0 * f64::from(self.collisions)
+            - 0.1 * self.peak_force_n
+            - 100.0 * infeas
+            - 100.0 * fail;
+        self.reward_pim = -100.0 * fail - 2.0 * f64::from(self.attempts) - self.t_comp_s;
+    }
+}
+
+/// Totals over several episodes (a batch).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct BatchTotals {
+    /// Episodes run.
+    pub episodes: usize,
+    /// Episodes that inserted.
+    pub inserted: usize,
+    /// Sum of attempts.
+    pub attempts: u64,
+    /// Sum of collisions.
+    pub collisions: u64,
+    /// Sum of t_insert (s).
+    pub t_insert_s: f64,
+    /// Largest peak force (N).
+    pub peak_force_n: f64,
+    /// Sum of damaged pins.
+    pub damaged_pins: usize,
+    /// Sum of infeasible plans.
+    pub infeasible_plans: u64,
+    /// Sum of durations (s).
+    pub duration_s: f64,
+}
+
+impl BatchTotals {
+    /// Totals of `reports`.
+    pub fn of(reports: &[EpisodeReport]) -> Self {
+        let mut t = Self::default();
+        for r in reports {
+            t.episodes += 1;
+            t.inserted += usize::from(r.success);
+            t.attempts += u64::from(r.attempts);
+            t.collisions += u64::from(r.collisions);
+            t.t_insert_s += r.t_insert_s;
+            t.peak_force_n = t.peak_force_n.max(r.peak_force_n);
+            t.damaged_pins += r.damaged_pins.unwrap_or(0);
+            t.infeasible_plans += u64::from(r.infeasible_plans);
+            t.duration_s += r.duration_s;
+        }
+        t
+    }
+}

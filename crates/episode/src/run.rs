@@ -1,0 +1,455 @@
+//! One insertion episode on any `Arm`: the proposer gives goals, the SIA turns them into
+//! Cartesian goals, OCCT plans and streams them, the arm's measurements drive the SIA.
+
+use nalgebra::Vector2;
+use pintwin_core::{
+    Arm, ArmCommand, ArmState, Event, ForceTorqueSensor, GoalKind, Joints, Observer, PlanSummary,
+    Pose, Task,
+};
+use pintwin_kinematics::{IkOutcome, READY_Q_RAD, UrKinematics};
+use pintwin_occt::{Tracker, TrackerOptions, TrackerOutput};
+use pintwin_pim::{GoalProposer, Proposal, Proposer, goal_pose};
+use pintwin_sia::{Action, Sia, SiaInput, SiaOutcome, SiaOutput, SiaState};
+
+use crate::report::{
+    AttemptReport, EpisodeReport, SECONDS_PER_PIN_CHECK, SUSTAINED_FORCE_N, TracePoint,
+};
+use crate::{EpisodeError, Params};
+
+/// Limits of one episode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EpisodeOptions {
+    /// The episode stops (as a failure, `timeout`) after this much arm time (s).
+    pub max_duration_s: f64,
+}
+
+impl Default for EpisodeOptions {
+    fn default() -> Self {
+        Self {
+            max_duration_s: 300.0,
+        }
+    }
+}
+
+/// The joints the arm starts at for `task`: the tool `start_height_m` above the perceived
+/// insertion pose, on the IK branch nearest the kinematics crate's ready configuration.
+pub fn start_joints(
+    kinematics: &UrKinematics,
+    task: &Task,
+    start_height_m: f64,
+) -> Result<Joints, EpisodeError> {
+    let pose = Pose::translation(0.0, 0.0, start_height_m) * task.perceived_pose;
+    match kinematics.ik_nearest(&pose, &READY_Q_RAD) {
+        IkOutcome::Solved(b) | IkOutcome::Singular { branches: b, .. } if !b.is_empty() => Ok(b[0]),
+        other => Err(EpisodeError::StartUnreachable {
+            position_m: pose.translation.vector.into(),
+            why: format!("{other:?}"),
+        }),
+    }
+}
+
+/// Runs one episode of `task` (as perceived: the agent never sees the truth) on `arm`.
+///
+/// The caller owns the arm and may query backend-specific facts (pin damage on the twin)
+/// afterwards; `damaged_pins` is left `None` here.
+pub fn run_episode<A, O>(
+    arm: &mut A,
+    task: &Task,
+    params: &Params,
+    proposer: &mut Proposer,
+    kinematics: &UrKinematics,
+    observer: &mut O,
+    options: &EpisodeOptions,
+) -> Result<EpisodeReport, EpisodeError>
+where
+    A: Arm + ForceTorqueSensor + ?Sized,
+    O: Observer + ?Sized,
+{
+    let mut ep = Episode::new(arm, task, params, kinematics, options)?;
+    let result = ep.run(proposer, observer);
+    if result.is_err() {
+        // Whatever went wrong, leave the arm stopped; the first error is the one reported.
+        let _ = ep.arm.stop();
+    }
+    result
+}
+
+struct Episode<'a, A: ?Sized> {
+    arm: &'a mut A,
+    task: &'a Task,
+    params: &'a Params,
+    options: &'a EpisodeOptions,
+    sia: Sia,
+    tracker: Tracker,
+    goal: Option<(GoalKind, Pose)>,
+    motion_done: bool,
+    t0_s: f64,
+    // statistics
+    peak_force_n: f64,
+    above_5n_s: f64,
+    stretch_5n_s: f64,
+    longest_5n_s: f64,
+    plans: u32,
+    plan_compute_s: f64,
+    insertion_compute_s: f64,
+    infeasible: u32,
+    trace: Vec<TracePoint>,
+}
+
+impl<'a, A: Arm + ForceTorqueSensor + ?Sized> Episode<'a, A> {
+    fn new(
+        arm: &'a mut A,
+        task: &'a Task,
+        params: &'a Params,
+        kinematics: &UrKinematics,
+        options: &'a EpisodeOptions,
+    ) -> Result<Self, EpisodeError> {
+        let sia = Sia::new(params.sia, params.pim.min_success_probability)?;
+        let tracker = Tracker::new(
+            kinematics.clone(),
+            params.occt.alignment,
+            arm.period_s(),
+            TrackerOptions::default(),
+        )?;
+        Ok(Self {
+            arm,
+            task,
+            params,
+            options,
+            sia,
+            tracker,
+            goal: None,
+            motion_done: false,
+            t0_s: 0.0,
+            peak_force_n: 0.0,
+            above_5n_s: 0.0,
+            stretch_5n_s: 0.0,
+            longest_5n_s: 0.0,
+            plans: 0,
+            plan_compute_s: 0.0,
+            insertion_compute_s: 0.0,
+            infeasible: 0,
+            trace: Vec::new(),
+        })
+    }
+
+    fn run<O: Observer + ?Sized>(
+        &mut self,
+        proposer: &mut Proposer,
+        observer: &mut O,
+    ) -> Result<EpisodeReport, EpisodeError> {
+        let period_s = self.arm.period_s();
+        let sia_period_s = 1.0 / self.params.sia.rate_hz;
+        let threshold_n = self.params.sia.collision_threshold_n;
+        let mut state = self.arm.read_state()?;
+        self.t0_s = state.time_s;
+        let mut next_sia_s = state.time_s;
+        let mut tick: u64 = 0;
+        let wants_ticks = observer.wants_ticks();
+        observer.observe(&Event::Scene {
+            task: Box::new(self.task.clone()),
+            defects: None,
+        });
+        let mut timed_out = false;
+        loop {
+            let now_s = state.time_s;
+            let wrench = self.arm.read_wrench()?;
+            let force_n = wrench.force_norm_n();
+            self.account_force(force_n, period_s);
+            if wants_ticks {
+                observer.observe(&Event::ArmState {
+                    tick,
+                    state: Box::new(state.clone()),
+                });
+                observer.observe(&Event::Wrench {
+                    tick,
+                    time_s: now_s,
+                    wrench,
+                    threshold_n,
+                });
+            }
+            // The agent runs at its rate, and at once when a motion meets a collision: at
+            // 0.02 m/s a 10 Hz reaction alone would push 2 mm into the board.
+            let collision = pintwin_sia::is_collision(force_n, threshold_n)
+                && matches!(self.sia.state(), SiaState::Alignment | SiaState::Insertion);
+            if now_s + 1e-9 >= next_sia_s || collision {
+                if now_s + 1e-9 >= next_sia_s {
+                    next_sia_s += sia_period_s;
+                }
+                self.trace.push(TracePoint {
+                    time_s: now_s - self.t0_s,
+                    tool_xyz_m: state.world_from_tool.translation.vector.into(),
+                    force_n,
+                    state: self.sia.state().name().to_owned(),
+                });
+                self.agent_tick(&state, force_n, collision, proposer, observer)?;
+                if self.sia.is_done() {
+                    break;
+                }
+            }
+            if now_s - self.t0_s > self.options.max_duration_s {
+                timed_out = true;
+                break;
+            }
+            let cmd = self
+                .tracker
+                .next_setpoint(now_s)
+                .unwrap_or_else(|| ArmCommand::hold(state.q_rad));
+            self.arm.command(&cmd)?;
+            self.arm.wait_next_cycle()?;
+            state = self.arm.read_state()?;
+            tick += 1;
+        }
+        self.arm.stop()?;
+        Ok(self.report(&state, proposer, timed_out))
+    }
+
+    fn account_force(&mut self, force_n: f64, period_s: f64) {
+        if force_n.is_finite() {
+            self.peak_force_n = self.peak_force_n.max(force_n);
+        }
+        if force_n > SUSTAINED_FORCE_N {
+            self.above_5n_s += period_s;
+            self.stretch_5n_s += period_s;
+            self.longest_5n_s = self.longest_5n_s.max(self.stretch_5n_s);
+        } else {
+            self.stretch_5n_s = 0.0;
+        }
+    }
+
+    /// One step of the agent: the tracker reports progress, the agent reacts, its actions are
+    /// carried out, and the tracker follows the new goal.
+    fn agent_tick<O: Observer + ?Sized>(
+        &mut self,
+        state: &ArmState,
+        force_n: f64,
+        collision: bool,
+        proposer: &mut Proposer,
+        observer: &mut O,
+    ) -> Result<(), EpisodeError> {
+        let now_s = state.time_s;
+        if let (Some((_, goal)), false) = (self.goal, collision) {
+            let out = self.tracker.update(now_s, &goal, state)?;
+            self.motion_done = out.motion_done;
+            if self.after_plan(now_s, &out, observer) {
+                let o = self.sia.step(SiaInput::PlanInfeasible)?;
+                self.handle(o, now_s, proposer, observer)?;
+            }
+        }
+        let out = self.sia.step(SiaInput::Tick {
+            time_s: now_s,
+            world_from_tool: state.world_from_tool,
+            force_n,
+            motion_done: self.motion_done && !collision,
+        })?;
+        self.handle(out, now_s, proposer, observer)?;
+        // Follow the (possibly new) goal; a plan failure is news for the agent, which may
+        // set yet another goal, so a few rounds may be needed.
+        for _ in 0..4 {
+            let goal = self.sia.goal();
+            if goal.map(|g| g.1) == self.goal.map(|g| g.1) && goal.is_some() {
+                break;
+            }
+            let Some((kind, pose)) = goal else {
+                self.goal = None;
+                break;
+            };
+            let occt = if kind == GoalKind::Insertion {
+                self.params.occt.insertion
+            } else {
+                self.params.occt.alignment
+            };
+            if collision || self.sia.state() == SiaState::Safe {
+                // Stop where the arm is, then lift from rest.
+                self.tracker.reset();
+            }
+            self.tracker.set_params(occt)?;
+            self.goal = Some((kind, pose));
+            self.motion_done = false;
+            let out = self.tracker.update(now_s, &pose, state)?;
+            self.motion_done = out.motion_done;
+            if !self.after_plan(now_s, &out, observer) {
+                break;
+            }
+            let o = self.sia.step(SiaInput::PlanInfeasible)?;
+            self.handle(o, now_s, proposer, observer)?;
+        }
+        Ok(())
+    }
+
+    /// Books a tracker update; returns whether it was infeasible.
+    fn after_plan<O: Observer + ?Sized>(
+        &mut self,
+        now_s: f64,
+        out: &TrackerOutput,
+        observer: &mut O,
+    ) -> bool {
+        if out.replanned.is_none() {
+            return false;
+        }
+        self.plans += 1;
+        self.plan_compute_s += out.plan_compute_s;
+        if self.sia.state() == SiaState::Insertion {
+            self.insertion_compute_s += out.plan_compute_s;
+        }
+        let summary = if out.infeasible {
+            self.infeasible += 1;
+            PlanSummary::Infeasible
+        } else {
+            PlanSummary::Planned {
+                steps: self.tracker.params().steps(),
+            }
+        };
+        observer.observe(&Event::Plan {
+            time_s: now_s,
+            compute_s: out.plan_compute_s,
+            summary,
+        });
+        out.infeasible
+    }
+
+    /// Forwards the agent's events and carries out its actions (which may produce more).
+    fn handle<O: Observer + ?Sized>(
+        &mut self,
+        out: SiaOutput,
+        now_s: f64,
+        proposer: &mut Proposer,
+        observer: &mut O,
+    ) -> Result<(), EpisodeError> {
+        let mut pending = vec![out];
+        while let Some(out) = pending.pop() {
+            for e in &out.events {
+                observer.observe(e);
+            }
+            for action in out.actions {
+                match action {
+                    Action::ReportFailure { pose, .. } => {
+                        proposer.report_failure(self.offset_of(&pose));
+                    }
+                    Action::RequestProposal => {
+                        let input = match proposer.propose() {
+                            Proposal::Attempt(a) => {
+                                let p = a.success_probability.unwrap_or(1.0);
+                                self.observe_belief(proposer, a.offset_xy_m, p, now_s, observer);
+                                SiaInput::Proposal {
+                                    pose: goal_pose(&self.task.perceived_pose, a.offset_xy_m),
+                                    success_probability: p,
+                                }
+                            }
+                            Proposal::Uninsertable {
+                                best_success_probability,
+                            } => SiaInput::Proposal {
+                                pose: self.task.perceived_pose,
+                                success_probability: best_success_probability,
+                            },
+                        };
+                        pending.push(self.sia.step(input)?);
+                    }
+                    Action::OpenGripper => observer.observe(&Event::Log {
+                        time_s: now_s,
+                        text: "gripper opened: socket released".into(),
+                    }),
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn observe_belief<O: Observer + ?Sized>(
+        &self,
+        proposer: &Proposer,
+        offset: Vector2<f64>,
+        probability: f64,
+        now_s: f64,
+        observer: &mut O,
+    ) {
+        let samples_xy_m = match proposer {
+            Proposer::Pim(p) => p.belief_board_offsets_m(),
+            Proposer::Random(_) => Vec::new(),
+        };
+        observer.observe(&Event::PimBelief {
+            time_s: now_s,
+            attempt: self.sia.attempt() + 1,
+            samples_xy_m,
+            proposal_xy_m: [offset.x, offset.y],
+            success_probability: probability,
+        });
+    }
+
+    /// The XY offset of `pose` from the perceived insertion pose, in that pose's frame.
+    fn offset_of(&self, pose: &Pose) -> Vector2<f64> {
+        let d = self.task.perceived_pose.inverse() * pose;
+        Vector2::new(d.translation.x, d.translation.y)
+    }
+
+    fn report(&self, state: &ArmState, proposer: &Proposer, timed_out: bool) -> EpisodeReport {
+        let stats = self.sia.stats();
+        let (success, outcome, reason) = match self.sia.outcome() {
+            _ if timed_out => (
+                false,
+                "timeout",
+                format!("no verdict after {} s", self.options.max_duration_s),
+            ),
+            Some(SiaOutcome::Inserted) => (true, "inserted", "socket inserted".to_owned()),
+            Some(SiaOutcome::GaveUp { reason }) => (false, "gave_up", reason.to_string()),
+            Some(SiaOutcome::Uninsertable { probability }) => (
+                false,
+                "uninsertable",
+                format!(
+                    "best success probability {probability:.4} is below {}",
+                    self.params.pim.min_success_probability
+                ),
+            ),
+            None => (false, "gave_up", "the agent did not finish".to_owned()),
+        };
+        let attempt_log = stats
+            .records
+            .iter()
+            .map(|r| {
+                let o = self.offset_of(&r.goal);
+                AttemptReport {
+                    attempt: r.attempt,
+                    goal_offset_xy_m: [o.x, o.y],
+                    success_probability: r.success_probability,
+                    outcome: match r.result {
+                        None => "open",
+                        Some(pintwin_sia::AttemptResult::Inserted) => "inserted",
+                        Some(pintwin_sia::AttemptResult::Collision { .. }) => "collision",
+                        Some(pintwin_sia::AttemptResult::OutOfTolerance { .. }) => {
+                            "out_of_tolerance"
+                        }
+                        Some(pintwin_sia::AttemptResult::Infeasible) => "infeasible",
+                    }
+                    .to_owned(),
+                    peak_force_n: r.peak_force_n,
+                    insertion_time_s: r.insertion_time_s,
+                }
+            })
+            .collect();
+        let pim_checks = proposer.compute_checks();
+        let mut report = EpisodeReport {
+            success,
+            outcome: outcome.to_owned(),
+            reason,
+            attempts: stats.attempts,
+            t_insert_s: self.sia.time_in_insertion_s() + self.insertion_compute_s,
+            collisions: stats.collisions,
+            peak_force_n: self.peak_force_n,
+            time_above_5n_s: self.above_5n_s,
+            longest_above_5n_s: self.longest_5n_s,
+            infeasible_plans: self.infeasible,
+            damaged_pins: None,
+            duration_s: state.time_s - self.t0_s,
+            plans: self.plans,
+            plan_compute_s: self.plan_compute_s,
+            pim_checks,
+            t_comp_s: pim_checks as f64 * SECONDS_PER_PIN_CHECK,
+            attempt_log,
+            trajectory: self.trace.clone(),
+            reward_insertion: 0.0,
+            reward_pim: 0.0,
+        };
+        report.compute_rewards();
+        report
+    }
+}

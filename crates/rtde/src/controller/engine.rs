@@ -36,12 +36,15 @@ pub(crate) fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|p| p.into_inner())
 }
 
+/// The channel of packages (or the error that ended the stream) from a session's reader.
+type Incoming = Receiver<Result<Package, RtdeError>>;
+
 /// One RTDE client's connection and what it negotiated.
 struct Session {
     /// The connection, for writing.
     link: Link,
     /// Packages from the session's reader thread.
-    incoming: Receiver<Result<Package, RtdeError>>,
+    incoming: Incoming,
     outputs: Option<Recipe>,
     inputs: Option<Recipe>,
     publish_every: u64,
@@ -509,9 +512,7 @@ impl<A: Arm + ForceTorqueSensor> Engine<A> {
 /// Reads the client's packages in a thread of their own: waiting on a channel is precise to
 /// tens of microseconds, where socket read timeouts round up to scheduler ticks (4 ms and
 /// more), too coarse to pace a 500 Hz cycle.
-fn spawn_reader(
-    stream: &TcpStream,
-) -> Result<(Receiver<Result<Package, RtdeError>>, JoinHandle<()>), RtdeError> {
+fn spawn_reader(stream: &TcpStream) -> Result<(Incoming, JoinHandle<()>), RtdeError> {
     let clone = stream
         .try_clone()
         .map_err(|e| RtdeError::io("session reader", &e))?;

@@ -9,7 +9,8 @@ use crate::support::{Q0, controller, memory_arm, options_for, ramp};
 #[test]
 fn streamed_setpoints_arrive_in_order_and_state_comes_back() {
     let vc = controller(memory_arm(0.002), Pacing::LockStep);
-    let mut ur = UrRtdeArm::connect(&vc.local_addr().to_string(), options_for(&vc, 500.0)).unwrap();
+    let mut ur =
+        UrRtdeArm::connect(&vc.local_addr().to_string(), options_for(&vc, 2000.0)).unwrap();
     assert_eq!(ur.controller_version().major, 5);
     assert_eq!(ur.frequency_hz(), 500.0);
     assert_eq!(ur.period_s(), 0.002);
@@ -89,7 +90,7 @@ fn lock_step_reproduces_the_arm_driven_directly() {
     let direct_trace = drive(&mut direct);
 
     let vc = controller(memory_arm(0.008), Pacing::LockStep);
-    let mut ur = UrRtdeArm::connect(&vc.local_addr().to_string(), options_for(&vc, 100.0)).unwrap();
+    let mut ur = UrRtdeArm::connect(&vc.local_addr().to_string(), options_for(&vc, 400.0)).unwrap();
     assert_eq!(ur.controller_version().major, 3);
     let rtde_trace = drive(&mut ur);
     // Read before disconnecting: closing the connection stops the arm once more.
@@ -132,7 +133,7 @@ fn dry_run_streams_state_and_sends_nothing() {
 #[test]
 fn non_finite_setpoints_are_refused_before_sending() {
     let vc = controller(memory_arm(0.008), Pacing::LockStep);
-    let mut ur = UrRtdeArm::connect(&vc.local_addr().to_string(), options_for(&vc, 100.0)).unwrap();
+    let mut ur = UrRtdeArm::connect(&vc.local_addr().to_string(), options_for(&vc, 400.0)).unwrap();
     let mut q = Q0;
     q[2] = f64::NAN;
     assert_eq!(ur.command(&ArmCommand::hold(q)), Err(ArmError::NonFinite));

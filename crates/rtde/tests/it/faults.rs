@@ -89,7 +89,7 @@ fn wait_for_stop(vc: &VcHandle<MemoryArm>) -> usize {
 #[test]
 fn killing_the_controller_mid_motion_stops_the_backend() {
     let vc = controller(memory_arm(0.008), Pacing::LockStep);
-    let mut ur = UrRtdeArm::connect(&vc.local_addr().to_string(), options_for(&vc, 100.0)).unwrap();
+    let mut ur = UrRtdeArm::connect(&vc.local_addr().to_string(), options_for(&vc, 400.0)).unwrap();
     let run = stream_until_fault(&vc, &mut ur, |f| f.kill());
     assert!(
         matches!(run.error, ArmError::Connection(ref m) if m.contains("closed")),
@@ -146,7 +146,8 @@ fn a_stalled_stream_stops_the_backend() {
 #[test]
 fn a_protective_stop_stops_the_backend() {
     let vc = controller(memory_arm(0.002), Pacing::LockStep);
-    let mut ur = UrRtdeArm::connect(&vc.local_addr().to_string(), options_for(&vc, 500.0)).unwrap();
+    let mut ur =
+        UrRtdeArm::connect(&vc.local_addr().to_string(), options_for(&vc, 2000.0)).unwrap();
     let run = stream_until_fault(&vc, &mut ur, |f| f.protective_stop());
     assert!(
         matches!(run.error, ArmError::SafetyFault(ref m) if m.contains("protective stop")),
@@ -173,7 +174,7 @@ fn a_protective_stop_stops_the_backend() {
 #[test]
 fn a_stopped_program_stops_the_backend() {
     let vc = controller(memory_arm(0.008), Pacing::LockStep);
-    let mut ur = UrRtdeArm::connect(&vc.local_addr().to_string(), options_for(&vc, 100.0)).unwrap();
+    let mut ur = UrRtdeArm::connect(&vc.local_addr().to_string(), options_for(&vc, 400.0)).unwrap();
     let run = stream_until_fault(&vc, &mut ur, |f| f.stop_program());
     assert!(
         matches!(run.error, ArmError::Stopped { .. }),
@@ -195,7 +196,7 @@ fn a_stopped_program_stops_the_backend() {
 #[test]
 fn a_closed_socket_stops_the_backend_and_reconnect_is_explicit() {
     let vc = controller(memory_arm(0.008), Pacing::LockStep);
-    let mut ur = UrRtdeArm::connect(&vc.local_addr().to_string(), options_for(&vc, 100.0)).unwrap();
+    let mut ur = UrRtdeArm::connect(&vc.local_addr().to_string(), options_for(&vc, 400.0)).unwrap();
     let first_token = ur.program_token();
     let run = stream_until_fault(&vc, &mut ur, |f| f.close_socket());
     assert!(
@@ -220,7 +221,7 @@ fn the_watchdog_stops_the_arm_when_the_backend_goes_silent() {
     let vc = controller(memory_arm(0.008), Pacing::LockStep);
     let options = RtdeOptions {
         watchdog_min_frequency_hz: 20.0,
-        ..options_for(&vc, 100.0)
+        ..options_for(&vc, 400.0)
     };
     let mut ur = UrRtdeArm::connect(&vc.local_addr().to_string(), options).unwrap();
     for k in 1..20 {
@@ -236,7 +237,7 @@ fn the_watchdog_stops_the_arm_when_the_backend_goes_silent() {
 }
 
 fn connect_err(vc: &VcHandle<MemoryArm>) -> RtdeError {
-    UrRtdeArm::connect(&vc.local_addr().to_string(), options_for(vc, 100.0)).unwrap_err()
+    UrRtdeArm::connect(&vc.local_addr().to_string(), options_for(vc, 400.0)).unwrap_err()
 }
 
 #[test]
@@ -273,7 +274,7 @@ fn version_mismatches_and_unknown_variables_refuse_the_connection() {
     );
     let too_fast = RtdeOptions {
         frequency_hz: Some(500.0),
-        ..options_for(&vc, 100.0)
+        ..options_for(&vc, 400.0)
     };
     assert!(matches!(
         UrRtdeArm::connect(&vc.local_addr().to_string(), too_fast),

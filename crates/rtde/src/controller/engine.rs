@@ -1,11 +1,10 @@
 //! The virtual controller's loop: accepts one RTDE client at a time, answers its setup,
 //! applies its inputs, runs the control program's register protocol and publishes outputs.
 
-use std::net::{Shutdown, TcpListener, TcpStream};
+use std::net::{Shutdown, TcpListener};
 use std::sync::atomic::Ordering;
-use std::sync::mpsc::{Receiver, RecvTimeoutError, TryRecvError};
-use std::sync::{Arc, Mutex, MutexGuard, mpsc};
-use std::thread::JoinHandle;
+use std::sync::mpsc::{RecvTimeoutError, TryRecvError};
+use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
 use pintwin_core::{Arm, ArmCommand, ForceTorqueSensor};
@@ -14,42 +13,25 @@ use super::VcStats;
 use super::faults::FaultCell;
 use super::model::Model;
 use super::options::{Pacing, VcOptions};
+use super::session::{Session, setup, spawn_reader};
 use crate::client::handshake::{PROTOCOL_VERSION, max_frequency_hz};
 use crate::client::state::SAFETY_MODE_PROTECTIVE_STOP;
-use crate::link::{Link, Received};
+use crate::link::Link;
 use crate::program::{
     IN_DOUBLE_Q, IN_DOUBLE_QD, IN_INT_MODE, IN_INT_SETPOINT_SEQ, IN_INT_WATCHDOG, Mode,
     OUT_INT_CYCLE_ACK, OUT_INT_SETPOINT_ACK,
 };
 use crate::{
-    ControlProgram, ControllerVersion, Direction, FieldType, MessageLevel, Package, Recipe,
-    RtdeError, SetupReply, TextMessage, variables,
+    ControlProgram, ControllerVersion, Direction, MessageLevel, Package, RtdeError, TextMessage,
+    variables,
 };
 
 /// How long the loop waits before rechecking faults, scripts and shutdown.
 const POLL: Duration = Duration::from_millis(5);
 const SOURCE: &str = "VirtualController";
-/// How often a session's reader thread wakes without data (it ends when the socket closes).
-const READER_WAKE: Duration = Duration::from_millis(50);
 
 pub(crate) fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(|p| p.into_inner())
-}
-
-/// The channel of packages (or the error that ended the stream) from a session's reader.
-type Incoming = Receiver<Result<Package, RtdeError>>;
-
-/// One RTDE client's connection and what it negotiated.
-struct Session {
-    /// The connection, for writing.
-    link: Link,
-    /// Packages from the session's reader thread.
-    incoming: Incoming,
-    outputs: Option<Recipe>,
-    inputs: Option<Recipe>,
-    publish_every: u64,
-    streaming: bool,
-    next_id: u8,
 }
 
 /// What handling one package asks of the loop.
@@ -506,82 +488,5 @@ impl<A: Arm + ForceTorqueSensor> Engine<A> {
             }
         }
         self.publish(s)
-    }
-}
-
-/// Reads the client's packages in a thread of their own: waiting on a channel is precise to
-/// tens of microseconds, where socket read timeouts round up to scheduler ticks (4 ms and
-/// more), too coarse to pace a 500 Hz cycle.
-fn spawn_reader(stream: &TcpStream) -> Result<(Incoming, JoinHandle<()>), RtdeError> {
-    let clone = stream
-        .try_clone()
-        .map_err(|e| RtdeError::io("session reader", &e))?;
-    let (tx, rx) = mpsc::channel();
-    let handle = std::thread::Builder::new()
-        .name("vc-session".to_owned())
-        .spawn(move || {
-            let mut link = Link::new(clone, Direction::ToController);
-            loop {
-                match link.recv_until(Instant::now() + READER_WAKE) {
-                    Ok(Received::Idle) => {}
-                    Ok(Received::Package(p)) => {
-                        if tx.send(Ok(p)).is_err() {
-                            return;
-                        }
-                    }
-                    Err(e) => {
-                        let _ = tx.send(Err(e));
-                        return;
-                    }
-                }
-            }
-        })
-        .map_err(|e| RtdeError::io("session reader", &e))?;
-    Ok((rx, handle))
-}
-
-/// The reply to a setup request and the recipe it creates (none when any name is unknown).
-fn setup(
-    names: &[String],
-    lookup: fn(&str) -> Option<crate::DataType>,
-    s: &mut Session,
-    allowed: bool,
-    unknown: &[String],
-) -> (SetupReply, Option<Recipe>) {
-    let types: Vec<FieldType> = names
-        .iter()
-        .map(|n| {
-            lookup(n)
-                .filter(|_| !unknown.contains(n))
-                .map_or(FieldType::NotFound, FieldType::Known)
-        })
-        .collect();
-    let fields: Option<Vec<_>> = names
-        .iter()
-        .zip(&types)
-        .map(|(n, t)| match t {
-            FieldType::Known(t) => Some((n.clone(), *t)),
-            _ => None,
-        })
-        .collect();
-    match fields.filter(|f| allowed && !f.is_empty()) {
-        Some(fields) => {
-            let id = s.next_id;
-            s.next_id = s.next_id.checked_add(1).unwrap_or(1);
-            (
-                SetupReply {
-                    recipe_id: id,
-                    types,
-                },
-                Some(Recipe { id, fields }),
-            )
-        }
-        None => (
-            SetupReply {
-                recipe_id: 0,
-                types,
-            },
-            None,
-        ),
     }
 }

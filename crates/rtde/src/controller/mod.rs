@@ -5,6 +5,7 @@ mod engine;
 pub mod faults;
 mod model;
 pub mod options;
+mod session;
 
 use std::io::Read;
 use std::net::{SocketAddr, TcpListener, TcpStream, ToSocketAddrs};

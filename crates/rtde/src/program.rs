@@ -71,6 +71,9 @@ pub fn input_variables() -> Vec<String> {
 pub struct ControlProgram {
     /// Identifies this instance; the program writes it to [`OUT_INT_TOKEN`] while it runs.
     pub token: i32,
+    /// The watchdog counter the backend wrote before sending the program; the first cycle is
+    /// the first package with another value, whichever of the two the controller saw first.
+    pub first_counter: i32,
     /// The watchdog's minimum update frequency of [`IN_INT_WATCHDOG`] (Hz).
     pub watchdog_min_hz: f64,
     /// servoj `t`: the controller period (s).
@@ -100,8 +103,9 @@ impl ControlProgram {
         let mut s = String::new();
         let _ = writeln!(
             s,
-            "{HEADER_PREFIX} token={} watchdog_min_hz={:?} period_s={:?} lookahead_time_s={:?} gain={:?} stop_deceleration_rad_s2={:?} tcp={tcp}",
+            "{HEADER_PREFIX} token={} first_counter={} watchdog_min_hz={:?} period_s={:?} lookahead_time_s={:?} gain={:?} stop_deceleration_rad_s2={:?} tcp={tcp}",
             self.token,
+            self.first_counter,
             self.watchdog_min_hz,
             self.period_s,
             self.lookahead_time_s,
@@ -178,6 +182,7 @@ end
     pub fn recognise(script: &str) -> Option<ControlProgram> {
         let header = script.lines().find(|l| l.starts_with(HEADER_PREFIX))?;
         let mut token = None;
+        let mut first_counter = None;
         let mut fields = [None; 5];
         let mut tcp = None;
         for kv in header[HEADER_PREFIX.len()..].split_whitespace() {
@@ -185,6 +190,10 @@ end
             let slot = match key {
                 "token" => {
                     token = value.parse::<i32>().ok();
+                    continue;
+                }
+                "first_counter" => {
+                    first_counter = value.parse::<i32>().ok();
                     continue;
                 }
                 "tcp" => {
@@ -208,6 +217,7 @@ end
         let watchdog_min_hz = wd.filter(|v| v.is_finite() && *v > 0.0)?;
         Some(ControlProgram {
             token: token?,
+            first_counter: first_counter?,
             watchdog_min_hz,
             period_s: period?,
             lookahead_time_s: la?,
@@ -238,6 +248,7 @@ mod tests {
     fn program() -> ControlProgram {
         ControlProgram {
             token: 4242,
+            first_counter: 1,
             watchdog_min_hz: 10.0,
             period_s: 0.002,
             lookahead_time_s: 0.1,

@@ -135,6 +135,7 @@ impl UrRtdeArm {
                 w.send_cycle(None, false)?;
                 let program = ControlProgram {
                     token,
+                    first_counter: w.counter(),
                     watchdog_min_hz: options.watchdog_min_frequency_hz,
                     period_s: 1.0 / setup.frequency_hz,
                     lookahead_time_s: options.servo.lookahead_time_s,

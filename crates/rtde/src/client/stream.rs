@@ -166,6 +166,11 @@ impl Writer {
         self.stop_delivered
     }
 
+    /// The watchdog counter of the last package sent.
+    pub(crate) fn counter(&self) -> i32 {
+        self.counter
+    }
+
     pub(crate) fn is_faulted(&self) -> bool {
         self.faulted
     }

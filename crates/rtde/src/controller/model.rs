@@ -93,9 +93,9 @@ impl Model {
         self.target_q = self.state.q_rad;
         self.target_qd = [0.0; 6];
         self.program = Some(Running {
+            last_counter: program.first_counter,
             program,
             last_kick: Instant::now(),
-            last_counter: self.in_int[IN_INT_WATCHDOG as usize],
             stopped: false,
         });
     }

@@ -164,6 +164,11 @@ fn a_protective_stop_stops_the_backend() {
     let applied = vc.stats().setpoints_applied;
     assert!(applied <= run.injected_at);
     // Commands are refused until recovery: a new program does not start during the stop.
+    assert!(matches!(
+        ur.reconnect(),
+        Err(RtdeError::ProtectiveStop { safety_mode: 3 })
+    ));
+    assert!(ur.command(&ArmCommand::hold(ramp(3))).is_err());
     vc.faults().clear_protective_stop();
     ur.reconnect().unwrap();
     ur.command(&ArmCommand::hold(ramp(3))).unwrap();

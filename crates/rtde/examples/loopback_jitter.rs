@@ -54,7 +54,9 @@ fn jitter(cycles: usize, stall_periods: f64) -> Result<(), Box<dyn std::error::E
     let mut stamps = Vec::with_capacity(cycles + 1);
     for k in 0..cycles {
         ur.command(&setpoint(k))?;
-        ur.wait_next_cycle()?;
+        if let Err(e) = ur.wait_next_cycle() {
+            return Err(format!("cycle {k} of {cycles}: {e}").into());
+        }
         stamps.push(Instant::now());
     }
     let mut periods_ms: Vec<f64> = stamps
@@ -85,11 +87,23 @@ fn fault_latency(
     stall_periods: f64,
     inject: impl Fn(&FaultInjector),
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let (vc, mut ur) = start(stall_periods)?;
-    for k in 0..200 {
-        ur.command(&setpoint(k))?;
-        ur.wait_next_cycle()?;
-    }
+    // A loaded machine can trip the stall limit before the injection: start over, and say so.
+    let mut attempts = 0;
+    let (vc, mut ur) = loop {
+        attempts += 1;
+        let (vc, mut ur) = start(stall_periods)?;
+        let warm = (0..200).try_for_each(|k| {
+            ur.command(&setpoint(k))?;
+            ur.wait_next_cycle().map(|_| ())
+        });
+        match warm {
+            Ok(()) => break (vc, ur),
+            Err(e) if attempts < 10 => {
+                println!("{name}: attempt {attempts} faulted before the injection: {e}")
+            }
+            Err(e) => return Err(e.into()),
+        }
+    };
     let injected = Instant::now();
     inject(&vc.faults());
     let mut ok_cycles = 0;

@@ -173,7 +173,10 @@ fn a_protective_stop_stops_the_backend() {
     ur.reconnect().unwrap();
     ur.command(&ArmCommand::hold(ramp(3))).unwrap();
     ur.wait_next_cycle().unwrap();
-    assert_eq!(vc.stats().programs_started, 2);
+    // The refused attempt's script may still start once the stop clears; the newest replaces it.
+    assert!(vc.stats().programs_started >= 2);
+    assert_eq!(ur.controller_state().program_token, ur.program_token());
+    assert_eq!(ur.read_state().unwrap().q_rad, ramp(3));
 }
 
 #[test]

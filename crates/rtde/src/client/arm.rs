@@ -272,7 +272,14 @@ impl UrRtdeArm {
         latched
     }
 
-    fn refuse(&self) -> Result<(), RtdeError> {
+    /// Fails once a fault is latched, here or by the reader thread (which stopped the arm).
+    fn refuse(&mut self) -> Result<(), RtdeError> {
+        if self.fault.is_none()
+            && let Some(f) = self.shared.lock().fault.clone()
+        {
+            self.pending = None;
+            self.fault = Some(f);
+        }
         match &self.fault {
             Some(f) => Err(RtdeError::Faulted {
                 cause: Box::new(f.clone()),
@@ -285,7 +292,15 @@ impl UrRtdeArm {
     fn next_cycle(&mut self) -> Result<Tick, RtdeError> {
         self.refuse()?;
         if let Some(w) = self.writer.clone() {
-            let sent = lock_writer(&w).send_cycle(self.pending.take().as_ref(), self.stopped);
+            let mut writer = lock_writer(&w);
+            // Checked under the writer's lock: the reader latches a fault before it takes this
+            // lock, so a setpoint is either sent before the fault is latched or not at all.
+            let latched = self.shared.lock().fault.clone();
+            let sent = match latched {
+                Some(f) => Err(f),
+                None => writer.send_cycle(self.pending.take().as_ref(), self.stopped),
+            };
+            drop(writer);
             if let Err(e) = sent {
                 let latched = self.shared.lock().fault.clone();
                 return Err(self.trip(latched.unwrap_or(e)));

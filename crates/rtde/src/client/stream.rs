@@ -213,10 +213,8 @@ impl Reader {
     }
 
     fn fault(&mut self, fault: RtdeError) {
-        // Stop first, then publish, so the control loop never sees the fault before the stop.
-        if let Some(w) = &self.writer {
-            lock_writer(w).fault_stop();
-        }
+        // Latch first: once the writer refuses inputs, the fault is there for the control loop
+        // to report. Then stop (unless the control loop, seeing the fault, already did).
         let mut s = self.shared.lock();
         if let Some((state, count)) = self.faulting.take() {
             s.latest = Some(state);
@@ -225,6 +223,9 @@ impl Reader {
         }
         s.fault.get_or_insert(fault);
         drop(s);
+        if let Some(w) = &self.writer {
+            lock_writer(w).fault_stop();
+        }
         self.shared.changed.notify_all();
     }
 

@@ -8,8 +8,10 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use criterion::{BenchmarkId, Criterion};
-use nalgebra::{Matrix2, Vector2};
-use pintwin_occt::{AxisStart, QpLayout, QpOutcome, QpProblem, QpSolver};
+use nalgebra::{Matrix2, Vector2, Vector3};
+use pintwin_core::{ArmState, OcctParams, Pose};
+use pintwin_kinematics::{READY_Q_RAD, UrKinematics};
+use pintwin_occt::{AxisStart, QpLayout, QpOutcome, QpProblem, QpSolver, Tracker, TrackerOptions};
 
 const STEPS: [usize; 7] = [5, 10, 15, 20, 30, 40, 60];
 
@@ -139,9 +141,54 @@ fn timing_table() {
     }
 }
 
+/// A full tracker replan (QP, resampling at 125 Hz, IK of 125 samples) of a 4 mm insertion move
+/// from the ready configuration, with the paper's insertion parameters (T = 10).
+fn tracker_table() {
+    let kin = UrKinematics::ur10();
+    let state = ArmState {
+        time_s: 0.0,
+        q_rad: READY_Q_RAD,
+        qd_rad_s: [0.0; 6],
+        world_from_tool: kin.fk_tool(&READY_Q_RAD),
+    };
+    let p0 = state.world_from_tool;
+    let goal = Pose::from_parts(
+        (p0.translation.vector - Vector3::new(0.0, 0.0, 0.004)).into(),
+        p0.rotation,
+    );
+    let mut tracker = Tracker::new(
+        kin,
+        OcctParams::insertion_default(),
+        1.0 / 125.0,
+        TrackerOptions::default(),
+    )
+    .expect("tracker");
+    let mut total = Vec::new();
+    let mut reported = Vec::new();
+    for _ in 0..400 {
+        tracker.reset();
+        let t0 = Instant::now();
+        let out = tracker.update(0.0, &goal, &state).expect("update");
+        total.push(t0.elapsed().as_secs_f64());
+        assert!(out.new_trajectory.is_some());
+        reported.push(out.plan_compute_s);
+    }
+    let (p50, p99) = percentiles(total);
+    let (r50, r99) = percentiles(reported);
+    println!(
+        "\ntracker replan, insertion T = 10 with IK: p50 {:.1} us, p99 {:.1} us \
+         (plan_compute_s p50 {:.1} us, p99 {:.1} us)",
+        p50 * 1e6,
+        p99 * 1e6,
+        r50 * 1e6,
+        r99 * 1e6
+    );
+}
+
 fn main() {
     let mut c = Criterion::default().configure_from_args();
     criterion_benches(&mut c);
     timing_table();
+    tracker_table();
     c.final_summary();
 }

@@ -245,11 +245,15 @@ impl std::fmt::Debug for QpSolver {
     }
 }
 
+/// clarabel's settings: data updates need presolve off and structural zeros kept; iterative
+/// refinement is off because on these well-conditioned banded problems it cost about a third of
+/// the solve time (measured in the bench) without moving the solution beyond the tests' 1e-7.
 fn settings() -> DefaultSettings<f64> {
     DefaultSettings {
         verbose: false,
         presolve_enable: false,
         input_sparse_dropzeros: false,
+        iterative_refinement_enable: false,
         ..DefaultSettings::default()
     }
 }

@@ -63,12 +63,17 @@ fn vertical_insertion_stays_on_the_line_and_ends_at_the_goal() {
         .translation
         .vector;
     assert!((end - goal.translation.vector).norm() < 1e-6, "end {end:?}");
+    let plans: Vec<_> = outputs
+        .iter()
+        .filter(|o| o.new_trajectory.is_some())
+        .collect();
+    let max_compute_s = plans.iter().map(|o| o.plan_compute_s).fold(0.0, f64::max);
+    let max_iterations = plans.iter().map(|o| o.qp_iterations).max().unwrap();
     println!(
-        "insertion: {:.2} s, {} plans, xy before IK {max_before:e}, after IK {max_after:e}",
+        "insertion: {:.2} s, {} plans, xy before IK {max_before:e}, after IK {max_after:e}, \
+         max plan compute (QP + IK, debug build) {:.3} ms, max QP iterations {max_iterations}",
         samples.last().unwrap().time_s,
-        outputs
-            .iter()
-            .filter(|o| o.new_trajectory.is_some())
-            .count()
+        plans.len(),
+        max_compute_s * 1e3
     );
 }

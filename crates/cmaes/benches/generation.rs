@@ -1,6 +1,6 @@
 //! One CMA-ES generation (ask + tell, sphere fitness) at the PIM's default size (n = 2,
 //! lambda = 50, mu = 15) and at the SLM's size (n = 6, default lambda).
-//! Target: under 50 us for the PIM size, under 20 us for the SLM size, on one core.
+//! Target: under 50 us for either size on one core.
 
 // criterion_group! generates an undocumented pub fn.
 #![allow(missing_docs)]

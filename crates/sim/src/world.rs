@@ -2,7 +2,7 @@
 //! the gripper merged into the wrist), the socket body and its compliant pins as spherical
 //! multibody links with implicit springs, and the drilled board as a fixed compound collider.
 
-use nalgebra::{UnitQuaternion, Vector2, Vector3};
+use ::nalgebra::{UnitQuaternion, Vector2, Vector3};
 use pintwin_core::{ComponentSpec, Joints, Pose, WorldTruth};
 use rapier3d_f64::math::{Pose as RPose, Vector as RVector};
 use rapier3d_f64::prelude::*;
@@ -75,7 +75,7 @@ fn shape_collider(shape: &ShapeSpec) -> Option<ColliderBuilder> {
     use urdf_rs::Geometry;
     // URDF cylinders and capsules run along Z, rapier's along Y.
     let y_to_z = Pose::from_parts(
-        nalgebra::Translation3::identity(),
+        ::nalgebra::Translation3::identity(),
         UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
     );
     let (builder, local) = match &shape.geometry {
@@ -164,8 +164,8 @@ impl TwinWorld {
         let tool_body = handles[6];
         for (k, (joint, _)) in arm.chain.iter().enumerate() {
             let r = rotation_x_to(&joint.axis);
-            let frame1 = joint.parent_from_joint * Pose::from_parts(nalgebra::Translation3::identity(), r);
-            let frame2 = Pose::from_parts(nalgebra::Translation3::identity(), r);
+            let frame1 = joint.parent_from_joint * Pose::from_parts(::nalgebra::Translation3::identity(), r);
+            let frame2 = Pose::from_parts(::nalgebra::Translation3::identity(), r);
             let j = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
                 .local_frame1(pose_to_rapier(&frame1))
                 .local_frame2(pose_to_rapier(&frame2))
@@ -213,7 +213,7 @@ impl TwinWorld {
             let dir = Vector3::new(d.x, d.y, -(pin_l * pin_l - d.norm_squared()).sqrt());
             let bend = UnitQuaternion::rotation_between(&-Vector3::z(), &dir)
                 .unwrap_or_else(UnitQuaternion::identity);
-            let tool_from_pin = Pose::from_parts(nalgebra::Translation3::new(root.x, root.y, 0.0), bend);
+            let tool_from_pin = Pose::from_parts(::nalgebra::Translation3::new(root.x, root.y, 0.0), bend);
             let inertia_transverse = pin_mass * pin_l * pin_l / 12.0;
             let mprops = MassProperties::new(
                 RVector::new(0.0, 0.0, -0.5 * pin_l),
@@ -228,7 +228,7 @@ impl TwinWorld {
                     .ccd_enabled(settings.ccd),
             );
             let cyl_pose = Pose::from_parts(
-                nalgebra::Translation3::new(0.0, 0.0, -0.5 * pin_l),
+                ::nalgebra::Translation3::new(0.0, 0.0, -0.5 * pin_l),
                 UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
             );
             let c = ColliderBuilder::cylinder(0.5 * pin_l, pin_r)
@@ -495,7 +495,7 @@ impl TwinWorld {
             .iter()
             .zip(&self.pins)
             .map(|(t, p)| {
-                let v = tool_from_world * nalgebra::Point3::from(*t);
+                let v = tool_from_world * ::nalgebra::Point3::from(*t);
                 Vector2::new(v.x, v.y) - p.root_in_tool
             })
             .collect()

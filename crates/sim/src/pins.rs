@@ -65,19 +65,26 @@ impl Pin {
         self.k_theta_nm_per_rad * Self::elastic(joint).norm() / self.length_m
     }
 
-    /// Yields the pin if its elastic force passes the threshold: the rest shape moves toward
-    /// the deflected one until the force is back at the threshold.
+    /// Yields the pin if its elastic force passes the threshold. Bilinear with linear
+    /// kinematic hardening of modulus `k` (return mapping on the spring's rest angle): under a
+    /// load F above the threshold F_d the tip moves F / k + (F - F_d) / k and keeps a
+    /// permanent set of (F - F_d) / k when unloaded.
     pub(crate) fn plastic_update(&mut self, joint: &mut MultibodyJoint) {
         let force = self.elastic_force_n(joint);
         self.peak_force_n = self.peak_force_n.max(force);
-        if force > self.damage_force_n {
-            let e = Self::elastic(joint);
-            let shift = e * (1.0 - self.damage_force_n / force);
-            let k = self.k_theta_nm_per_rad;
-            let (_, r3) = joint.spring(3);
-            let (_, r4) = joint.spring(4);
-            joint.set_spring(3, k, r3 + shift.x);
-            joint.set_spring(4, k, r4 + shift.y);
+        let k = self.k_theta_nm_per_rad;
+        let c = joint.coords();
+        let rest = Vector2::new(joint.spring(3).1, joint.spring(4).1);
+        let angle = Vector2::new(c[3], c[4]);
+        // Relative torque: elastic torque minus the back torque of the hardening.
+        let relative = (angle - rest * 2.0) * k;
+        let yield_torque = self.damage_force_n * self.length_m;
+        let excess = relative.norm() - yield_torque;
+        if excess > 0.0 {
+            let shift = relative / relative.norm() * (excess / (2.0 * k));
+            let r = rest + shift;
+            joint.set_spring(3, k, r.x);
+            joint.set_spring(4, k, r.y);
             self.damaged = true;
         }
     }

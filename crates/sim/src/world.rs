@@ -95,6 +95,29 @@ fn shape_collider(shape: &ShapeSpec) -> Option<ColliderBuilder> {
     Some(builder.position(pose_to_rapier(&(shape.body_from_shape * local))))
 }
 
+/// Sides of the prism that stands for a round pin. Its vertex radius is chosen so the mean of
+/// inradius and circumradius is the pin radius (deviation +-0.24 % of the radius at 32 sides).
+pub const PIN_SIDES: usize = 32;
+
+/// A pin of radius `r` and length `l` hanging along -Z from the origin: a convex prism (flat
+/// tip; polyhedral contact manifolds are robust where a cylinder's approximated cap is not).
+fn pin_collider(r: f64, l: f64) -> ColliderBuilder {
+    let half_angle = std::f64::consts::PI / PIN_SIDES as f64;
+    let r_vertex = 2.0 * r / (1.0 + half_angle.cos());
+    let pts: Vec<RVector> = (0..PIN_SIDES)
+        .flat_map(|k| {
+            let a = 2.0 * half_angle * k as f64;
+            let (s, c) = a.sin_cos();
+            [
+                RVector::new(r_vertex * c, r_vertex * s, 0.0),
+                RVector::new(r_vertex * c, r_vertex * s, -l),
+            ]
+        })
+        .collect();
+    ColliderBuilder::convex_hull(&pts)
+        .unwrap_or_else(|| ColliderBuilder::cylinder(0.5 * l, r))
+}
+
 impl TwinWorld {
     /// Builds the cell for `truth` with the arm at `q_rad`.
     pub(crate) fn new(
@@ -227,12 +250,7 @@ impl TwinWorld {
                     .gravity_scale(0.0)
                     .ccd_enabled(settings.ccd),
             );
-            let cyl_pose = Pose::from_parts(
-                ::nalgebra::Translation3::new(0.0, 0.0, -0.5 * pin_l),
-                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
-            );
-            let c = ColliderBuilder::cylinder(0.5 * pin_l, pin_r)
-                .position(pose_to_rapier(&cyl_pose))
+            let c = pin_collider(pin_r, pin_l)
                 .density(0.0)
                 .friction(settings.friction)
                 .collision_groups(tool_groups)

@@ -47,7 +47,7 @@ pub fn geometric_margin(case: &Case, clearance_m: f64) -> f64 {
     clearance_m - worst
 }
 
-/// The physics outcome: a guarded descent from 1.5 mm above at 10 mm/s with a 2 N guard
+/// The physics outcome: a guarded descent from 3.2 mm above (tips 0.7 mm over the board) at 10 mm/s with a 2 N guard
 /// inserts every pin.
 pub fn physics_inserts(case: &Case, seed: u64) -> bool {
     let task = paper_task();
@@ -58,7 +58,7 @@ pub fn physics_inserts(case: &Case, seed: u64) -> bool {
         task,
     };
     let target = shifted(&truth.task.nominal_pose, case.offset.x, case.offset.y, 0.0);
-    let run = guarded_insertion(&truth, &target, 0.0015, 0.01, 2.0, seed);
+    let run = guarded_insertion(&truth, &target, 0.0032, 0.01, 2.0, seed);
     !run.collided && run.through == truth.task.component.pin_count()
 }
 

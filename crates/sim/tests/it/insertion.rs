@@ -32,7 +32,7 @@ fn offset_inside_clearance_inserts() {
 fn offset_beyond_clearance_lands_trips_quickly_and_never_passes() {
     let truth = truth_with(&[]);
     let target = shifted(&truth.task.nominal_pose, 0.0005, 0.0, 0.0);
-    let start = shifted(&target, 0.0, 0.0, 0.002);
+    let start = shifted(&target, 0.0, 0.0, 0.0032);
     let (mut arm, q0) = arm_at(&truth, &start, 3);
     // Descend until the measured force passes 2 N.
     let mut first_contact_z = None;
@@ -55,7 +55,8 @@ fn offset_beyond_clearance_lands_trips_quickly_and_never_passes() {
     let board_from_world = arm.world_from_board().inverse();
     for tip in arm.pin_tip_positions_in_world() {
         let z = (board_from_world * nalgebra::Point3::from(tip)).z;
-        assert!(z > -0.0001, "tip at {z} m in the board frame");
+        let q = board_from_world * nalgebra::Point3::from(tip);
+        assert!(z > -0.0001, "tip at {q:?} m in the board frame; offsets {:?}", arm.pin_tip_offsets_m());
     }
     // Push on, slowly, to 20 N.
     let here = arm.world_from_tool();

@@ -59,6 +59,7 @@ fn rollout(p: &QpProblem, e0: f64, v0: f64, u: &[f64]) -> Vec<(f64, f64)> {
 
 #[test]
 fn unbounded_solution_equals_dense_lqr_with_terminal_constraint() {
+    let mut max_diff = 0.0_f64;
     for layout in [QpLayout::PerAxis, QpLayout::Block] {
         for params in [
             OcctParams::insertion_default(),
@@ -97,6 +98,7 @@ fn unbounded_solution_equals_dense_lqr_with_terminal_constraint() {
                 let reference = dense_lqr(&p, s.e0_m, s.v0_m_s);
                 for (k, (a, b)) in axis.u_m_s2.iter().zip(&reference).enumerate() {
                     assert!((a - b).abs() < 1e-6, "{layout:?} u_{k}: {a} vs {b}");
+                    max_diff = max_diff.max((a - b).abs());
                 }
                 let roll = rollout(&p, s.e0_m, s.v0_m_s, &reference);
                 for (k, (e, v)) in roll.iter().enumerate() {
@@ -106,22 +108,44 @@ fn unbounded_solution_equals_dense_lqr_with_terminal_constraint() {
             }
         }
     }
+    println!("largest |u_qp - u_dense|: {max_diff:e} m/s^2");
 }
 
 #[test]
 fn bounded_solution_meets_bounds_terminal_and_kkt() {
-    let p = problem(0.02, 0.02);
+    // 4.5 mm from rest at the insertion bounds (reach b_u T^2 / 4 = 5 mm): the acceleration
+    // bound is active; 38 mm moving at 0.01 m/s at the alignment bounds (0.2, 0.05): the
+    // velocity bound (reach 39.5 mm).
+    let cases = [
+        (
+            problem(0.02, 0.02),
+            AxisStart {
+                e0_m: 0.0045,
+                v0_m_s: 0.0,
+            },
+            false,
+        ),
+        (
+            problem(0.2, 0.05),
+            AxisStart {
+                e0_m: -0.038,
+                v0_m_s: 0.01,
+            },
+            true,
+        ),
+    ];
+    for (p, start, v_active) in cases {
+        bounded_case(p, start, v_active);
+    }
+}
+
+fn bounded_case(p: QpProblem, start: AxisStart, v_active: bool) {
     let mut qp = QpSolver::new(p, QpLayout::PerAxis).unwrap();
-    // 4.5 mm from rest: the reach is b_u T^2 / 4 = 5 mm, so the bounds are active.
-    let start = AxisStart {
-        e0_m: 0.0045,
-        v0_m_s: 0.0,
-    };
     let QpOutcome::Solved(sol) = qp
         .solve(&[start, AxisStart::default(), AxisStart::default()])
         .unwrap()
     else {
-        panic!("4.5 mm is within reach");
+        panic!("{start:?} is within reach");
     };
     let axis = &sol.axes[0];
     let active = axis
@@ -134,6 +158,17 @@ fn bounded_solution_meets_bounds_terminal_and_kkt() {
         "the acceleration bound must be active: {:?}",
         axis.u_m_s2
     );
+    let v_at_bound = axis
+        .v_m_s
+        .iter()
+        .filter(|v| (v.abs() - p.b_v_m_s).abs() < 1e-6)
+        .count();
+    assert_eq!(
+        v_at_bound > 0,
+        v_active,
+        "velocity bound activity: {:?}",
+        axis.v_m_s
+    );
     let roll = rollout(&p, start.e0_m, start.v0_m_s, &axis.u_m_s2);
     for u in &axis.u_m_s2 {
         assert!(u.abs() <= p.b_u_m_s2 + 1e-7, "u = {u}");
@@ -143,6 +178,19 @@ fn bounded_solution_meets_bounds_terminal_and_kkt() {
     }
     let (e_t, v_t) = roll[p.steps];
     assert!(e_t.abs() < 1e-7 && v_t.abs() < 1e-7, "terminal {e_t} {v_t}");
+    let u_excess = axis
+        .u_m_s2
+        .iter()
+        .map(|u| u.abs() - p.b_u_m_s2)
+        .fold(f64::MIN, f64::max);
+    let v_excess = roll
+        .iter()
+        .map(|(_, v)| v.abs() - p.b_v_m_s)
+        .fold(f64::MIN, f64::max);
+    println!(
+        "bounded: {active} active steps, max |u| - b_u {u_excess:e}, max |v| - b_v {v_excess:e}, \
+         terminal e {e_t:e} m, v {v_t:e} m/s"
+    );
 
     // KKT from clarabel's duals, in solver units: P x + A' z = 0, A x + s = b, s, z >= 0 on the
     // inequalities, s_i z_i = 0.

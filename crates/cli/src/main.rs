@@ -1,6 +1,12 @@
 //! `pintwin`: run, check, train and serve insertion scenarios on the twin or a real UR10.
 
+mod backend;
 mod check;
+mod kin;
+mod pim_bench;
+mod record;
+mod rtde;
+mod run;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -35,7 +41,7 @@ enum Command {
         /// Scenario file (TOML).
         file: PathBuf,
     },
-    /// Run a scenario: one insertion episode (or a batch) on the chosen backend.
+    /// Run a scenario: one insertion episode per site on the chosen backend.
     Run {
         /// Scenario file (TOML).
         file: PathBuf,
@@ -45,6 +51,12 @@ enum Command {
         /// Controller address for `--backend rtde` (HOST or HOST:PORT, port 30004 by default).
         #[arg(long)]
         host: Option<String>,
+        /// Port of the controller's script interface (RTDE backend).
+        #[arg(long, default_value_t = 30002)]
+        script_port: u16,
+        /// RTDE backend: stream state and log the commands it would send, sending none.
+        #[arg(long)]
+        dry_run: bool,
         /// Seed for every random choice (overrides the scenario's).
         #[arg(long)]
         seed: Option<u64>,
@@ -57,6 +69,57 @@ enum Command {
         /// Write a rerun recording (.rrd) of the run to this file.
         #[arg(long, value_name = "OUT.rrd")]
         record: Option<PathBuf>,
+    },
+    /// Serve the scenario's twin as a UR controller over RTDE (and its script port).
+    ServeRtde {
+        /// Scenario file (TOML).
+        file: PathBuf,
+        /// Address of the RTDE port.
+        #[arg(long, default_value = "127.0.0.1:30004")]
+        bind: String,
+        /// Port of the script interface on the same IP (0: any free port).
+        #[arg(long, default_value_t = 30002)]
+        script_port: u16,
+        /// Seed of the twin's world (as `pintwin run --seed`).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Advance one controller cycle per client cycle instead of at wall-clock rate, so a
+        /// run over RTDE reproduces a run on the twin.
+        #[arg(long)]
+        lock_step: bool,
+    },
+    /// Forward kinematics: the pose at joint angles Q1..Q6 (rad).
+    Fk {
+        /// Which frame to print.
+        #[arg(long, value_enum, default_value_t = kin::Frame::Tool)]
+        frame: kin::Frame,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        /// Joint angles (rad).
+        #[arg(num_args = 6, allow_negative_numbers = true, required = true)]
+        q: Vec<f64>,
+    },
+    /// Inverse kinematics: every joint solution of the tool pose X Y Z (m) RX RY RZ (rad).
+    Ik {
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+        /// Position (m) and rotation vector (rad).
+        #[arg(num_args = 6, allow_negative_numbers = true, required = true)]
+        pose: Vec<f64>,
+    },
+    /// The PIM benchmark: PIM against the random baseline on seeded defective-chip tasks.
+    PimBench {
+        /// Number of tasks.
+        #[arg(long, default_value_t = 100)]
+        tasks: usize,
+        /// Seed of the task set.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Write the result as JSON to this file.
+        #[arg(long, value_name = "OUT")]
+        json: Option<PathBuf>,
     },
 }
 
@@ -79,11 +142,39 @@ fn main() -> ExitCode {
             file,
             backend,
             host,
+            script_port,
+            dry_run,
             seed,
             params,
             json,
             record,
-        } => run_stub(&file, backend, host, seed, params, json, record),
+        } => run::run(&run::RunArgs {
+            file,
+            backend,
+            host,
+            seed,
+            params,
+            json,
+            record,
+            dry_run,
+            script_port,
+        }),
+        Command::ServeRtde {
+            file,
+            bind,
+            script_port,
+            seed,
+            lock_step,
+        } => rtde::serve(&rtde::ServeArgs {
+            file: &file,
+            bind: &bind,
+            script_port,
+            seed,
+            lock_step,
+        }),
+        Command::Fk { frame, json, q } => kin::fk(&q, frame, json),
+        Command::Ik { json, pose } => kin::ik(&pose, json),
+        Command::PimBench { tasks, seed, json } => pim_bench::pim_bench(tasks, seed, json.as_deref()),
     };
     match result {
         Ok(code) => code,
@@ -96,29 +187,4 @@ fn main() -> ExitCode {
             }
         }
     }
-}
-
-fn run_stub(
-    file: &std::path::Path,
-    backend: Backend,
-    host: Option<String>,
-    seed: Option<u64>,
-    params: Option<PathBuf>,
-    json: Option<PathBuf>,
-    record: Option<PathBuf>,
-) -> anyhow::Result<ExitCode> {
-    let scenario = pintwin_episode::Scenario::load(file)?;
-    if backend == Backend::Rtde && host.is_none() {
-        anyhow::bail!("--backend rtde needs --host ADDR (the controller's address)");
-    }
-    if let Some(p) = &params {
-        scenario.params.overlay(p)?;
-    }
-    let _ = (seed, json, record);
-    eprintln!(
-        "pintwin: scenario {} is valid, but the episode runner is not built yet \
-         (missing: sia, occt, pim, sim, rtde, viz crates)",
-        scenario.name
-    );
-    Ok(ExitCode::FAILURE)
 }

@@ -1,0 +1,88 @@
+//! `pintwin fk` and `pintwin ik`: quick kinematics checks for bringing up a real robot.
+
+use std::process::ExitCode;
+
+use nalgebra::UnitQuaternion;
+use pintwin_core::{Joints, pose_from_xyz_rotvec};
+use pintwin_kinematics::{IkOutcome, UrKinematics};
+use serde_json::json;
+
+/// Which frame `fk` prints.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub(crate) enum Frame {
+    /// The tool flange.
+    Flange,
+    /// The tool frame (bottom centre of the socket).
+    Tool,
+}
+
+/// Prints the pose of `frame` at joints `q` (rad).
+pub(crate) fn fk(q: &[f64], frame: Frame, as_json: bool) -> anyhow::Result<ExitCode> {
+    let q = joints(q)?;
+    let kin = UrKinematics::ur10();
+    let pose = match frame {
+        Frame::Flange => kin.fk_flange(&q),
+        Frame::Tool => kin.fk_tool(&q),
+    };
+    let t = pose.translation.vector;
+    let r: UnitQuaternion<f64> = pose.rotation;
+    if as_json {
+        println!(
+            "{}",
+            json!({"position_m": [t.x, t.y, t.z], "quaternion_xyzw": [r.i, r.j, r.k, r.w]})
+        );
+    } else {
+        let rv = r.scaled_axis();
+        println!("position_m       {:.6} {:.6} {:.6}", t.x, t.y, t.z);
+        println!("rotation_vector  {:.6} {:.6} {:.6}", rv.x, rv.y, rv.z);
+        println!(
+            "quaternion_xyzw  {:.6} {:.6} {:.6} {:.6}",
+            r.i, r.j, r.k, r.w
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Prints every IK branch of the tool pose (x, y, z in m, rotation vector in rad).
+pub(crate) fn ik(pose: &[f64], as_json: bool) -> anyhow::Result<ExitCode> {
+    let [x, y, z, rx, ry, rz] = <[f64; 6]>::try_from(pose)
+        .map_err(|_| anyhow::anyhow!("ik takes 6 numbers: X Y Z RX RY RZ"))?;
+    if pose.iter().any(|v| !v.is_finite()) {
+        anyhow::bail!("ik: every number must be finite");
+    }
+    let kin = UrKinematics::ur10();
+    let target = pose_from_xyz_rotvec([x, y, z], [rx, ry, rz]);
+    let (solutions, note) = match kin.ik(&target) {
+        IkOutcome::Solved(b) => (b, None),
+        IkOutcome::Singular {
+            singularity,
+            branches,
+        } => (branches, Some(format!("singular: {singularity:?}"))),
+        IkOutcome::OutOfReach => (Vec::new(), Some("out of reach".to_owned())),
+        IkOutcome::OutsideLimits => (Vec::new(), Some("outside the joint limits".to_owned())),
+    };
+    if as_json {
+        let mut v = json!({ "solutions_rad": solutions });
+        if let Some(n) = &note {
+            v["note"] = json!(n);
+        }
+        println!("{v}");
+    } else {
+        if let Some(n) = &note {
+            println!("{n}");
+        }
+        for (i, q) in solutions.iter().enumerate() {
+            let s: Vec<String> = q.iter().map(|v| format!("{v:+.6}")).collect();
+            println!("branch {i}: {}", s.join(" "));
+        }
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+fn joints(q: &[f64]) -> anyhow::Result<Joints> {
+    let q = <[f64; 6]>::try_from(q).map_err(|_| anyhow::anyhow!("fk takes 6 joint angles"))?;
+    if q.iter().any(|v| !v.is_finite()) {
+        anyhow::bail!("fk: every joint angle must be finite");
+    }
+    Ok(q)
+}

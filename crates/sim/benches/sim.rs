@@ -35,7 +35,10 @@ fn script(truth: &WorldTruth) -> (pintwin_core::Joints, Vec<pintwin_core::Joints
     let kin = UrKinematics::ur10();
     let target = truth.task.nominal_pose;
     let start = shifted(&target, 0.003);
-    let mut q = *kin.ik_nearest(&start, &READY_Q_RAD).first().expect("reachable");
+    let mut q = *kin
+        .ik_nearest(&start, &READY_Q_RAD)
+        .first()
+        .expect("reachable");
     let q0 = q;
     let ticks = (3.0 * 125.0) as usize;
     let moving = ticks / 2;

@@ -4,7 +4,10 @@
 mod common;
 
 fn main() {
-    let args: Vec<f64> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
+    let args: Vec<f64> = std::env::args()
+        .skip(1)
+        .filter_map(|a| a.parse().ok())
+        .collect();
     let dx = args.first().copied().unwrap_or(0.0005);
     let truth = common::truth_with(&[]);
     let target = common::shifted(&truth.task.nominal_pose, dx, 0.0, 0.0);
@@ -22,7 +25,12 @@ fn main() {
             (tip.x + 0.00381) * 1e6,
             (tip.y + 0.00381) * 1e6,
             tip.z * 1e6,
-            a.true_wrench().force_n.as_slice().iter().map(|v| (v * 1000.0).round() / 1000.0).collect::<Vec<_>>()
+            a.true_wrench()
+                .force_n
+                .as_slice()
+                .iter()
+                .map(|v| (v * 1000.0).round() / 1000.0)
+                .collect::<Vec<_>>()
         );
         r.measured_force_n > 20.0
     });

@@ -4,7 +4,7 @@
 use nalgebra::{Point3, Vector2, Vector3};
 use pintwin_core::{
     Arm, ArmCommand, ArmError, ArmState, ForceTorqueSensor, Joints, Pose, Task, Tick, TwinParams,
-    Wrench, WorldTruth,
+    WorldTruth, Wrench,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -221,9 +221,11 @@ impl SimArm {
     fn sample_noise(&mut self) -> Wrench {
         let mut draw = |sigma: f64| -> Vector3<f64> {
             match Normal::new(0.0, sigma) {
-                Ok(n) if sigma > 0.0 => {
-                    Vector3::new(n.sample(&mut self.rng), n.sample(&mut self.rng), n.sample(&mut self.rng))
-                }
+                Ok(n) if sigma > 0.0 => Vector3::new(
+                    n.sample(&mut self.rng),
+                    n.sample(&mut self.rng),
+                    n.sample(&mut self.rng),
+                ),
                 _ => Vector3::zeros(),
             }
         };

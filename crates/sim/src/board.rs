@@ -137,9 +137,7 @@ mod tests {
     use rapier3d_f64::parry::query::PointQuery;
 
     fn solid_at(shapes: &[(RPose, SharedShape)], p: RVector) -> bool {
-        shapes
-            .iter()
-            .any(|(pose, s)| s.contains_point(pose, p))
+        shapes.iter().any(|(pose, s)| s.contains_point(pose, p))
     }
 
     #[test]
@@ -156,8 +154,14 @@ mod tests {
                 let (s, c) = a.sin_cos();
                 let inside = r_face - 1e-6;
                 let outside = r_face / (PI / HOLE_SEGMENTS as f64).cos() + 1e-6;
-                assert!(!solid_at(&shapes, RVector::new(h.x + inside * c, h.y + inside * s, z)));
-                assert!(solid_at(&shapes, RVector::new(h.x + outside * c, h.y + outside * s, z)));
+                assert!(!solid_at(
+                    &shapes,
+                    RVector::new(h.x + inside * c, h.y + inside * s, z)
+                ));
+                assert!(solid_at(
+                    &shapes,
+                    RVector::new(h.x + outside * c, h.y + outside * s, z)
+                ));
             }
         }
         // Between holes and near the plate's edge: solid. Beyond the edge or above: empty.

@@ -14,3 +14,4 @@ pub use arm::{INSERTION_DEPTH_TOLERANCE_M, SimArm};
 pub use board::HOLE_SEGMENTS;
 pub use error::SimError;
 pub use settings::PhysicsSettings;
+pub use world::PIN_SIDES;

@@ -38,7 +38,8 @@ impl ServoReference {
 
     /// Queues a setpoint commanded at `now_step`.
     pub(crate) fn command(&mut self, now_step: u64, q_rad: Joints) {
-        self.pending.push_back((now_step + self.latency_steps, q_rad));
+        self.pending
+            .push_back((now_step + self.latency_steps, q_rad));
     }
 
     /// Drops queued setpoints and holds `q_rad` from `now_step` on.

@@ -1,7 +1,6 @@
 //! Physics settings of the twin: units, tolerances, solver, contact and motor gains. The
 //! defaults come from the measurements in the crate's README.
 
-
 /// Settings of the rapier world that the measurements chose. Plain data; `Default` is the
 /// measured choice.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -3,7 +3,7 @@
 //! multibody links with implicit springs, and the drilled board as a fixed compound collider.
 
 use ::nalgebra::{UnitQuaternion, Vector2, Vector3};
-use pintwin_core::{ComponentSpec, Joints, Pose, WorldTruth};
+use pintwin_core::{Joints, Pose, WorldTruth};
 use rapier3d_f64::math::{Pose as RPose, Vector as RVector};
 use rapier3d_f64::prelude::*;
 
@@ -39,7 +39,6 @@ pub(crate) struct TwinWorld {
     pub(crate) world: PhysicsWorld,
     multibody: MultibodyIndex,
     joint_links: [usize; 6],
-    joint_efforts_nm: [f64; 6],
     tool_body: RigidBodyHandle,
     last_from_tool: Pose,
     pub(crate) pins: Vec<Pin>,
@@ -51,8 +50,9 @@ pub(crate) struct TwinWorld {
 }
 
 fn rotation_x_to(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
-    UnitQuaternion::rotation_between(&Vector3::x(), axis)
-        .unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI))
+    UnitQuaternion::rotation_between(&Vector3::x(), axis).unwrap_or_else(|| {
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
+    })
 }
 
 fn mass_properties(body: &BodySpec) -> MassProperties {
@@ -81,7 +81,10 @@ fn shape_collider(shape: &ShapeSpec) -> Option<ColliderBuilder> {
     let (builder, local) = match &shape.geometry {
         Geometry::Box { size } => {
             let [x, y, z] = size.0;
-            (ColliderBuilder::cuboid(0.5 * x, 0.5 * y, 0.5 * z), Pose::identity())
+            (
+                ColliderBuilder::cuboid(0.5 * x, 0.5 * y, 0.5 * z),
+                Pose::identity(),
+            )
         }
         Geometry::Cylinder { radius, length } => {
             (ColliderBuilder::cylinder(0.5 * length, *radius), y_to_z)
@@ -114,8 +117,7 @@ fn pin_collider(r: f64, l: f64) -> ColliderBuilder {
             ]
         })
         .collect();
-    ColliderBuilder::convex_hull(&pts)
-        .unwrap_or_else(|| ColliderBuilder::cylinder(0.5 * l, r))
+    ColliderBuilder::convex_hull(&pts).unwrap_or_else(|| ColliderBuilder::cylinder(0.5 * l, r))
 }
 
 impl TwinWorld {
@@ -155,9 +157,9 @@ impl TwinWorld {
         );
 
         // Bodies at q = 0; the joints move them to q_rad below.
-        let base = world
-            .bodies
-            .insert(RigidBodyBuilder::fixed().additional_mass_properties(mass_properties(&arm.base)));
+        let base = world.bodies.insert(
+            RigidBodyBuilder::fixed().additional_mass_properties(mass_properties(&arm.base)),
+        );
         let mut handles = vec![base];
         let mut world_from_body = Pose::identity();
         for (joint, body) in &arm.chain {
@@ -179,7 +181,11 @@ impl TwinWorld {
                     } else {
                         (TAG_ARM, arm_groups)
                     };
-                    let c = b.density(0.0).collision_groups(groups).user_data(tag).build();
+                    let c = b
+                        .density(0.0)
+                        .collision_groups(groups)
+                        .user_data(tag)
+                        .build();
                     world.colliders.insert_with_parent(c, h, &mut world.bodies);
                 }
             }
@@ -187,7 +193,8 @@ impl TwinWorld {
         let tool_body = handles[6];
         for (k, (joint, _)) in arm.chain.iter().enumerate() {
             let r = rotation_x_to(&joint.axis);
-            let frame1 = joint.parent_from_joint * Pose::from_parts(::nalgebra::Translation3::identity(), r);
+            let frame1 =
+                joint.parent_from_joint * Pose::from_parts(::nalgebra::Translation3::identity(), r);
             let frame2 = Pose::from_parts(::nalgebra::Translation3::identity(), r);
             let j = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
                 .local_frame1(pose_to_rapier(&frame1))
@@ -211,17 +218,22 @@ impl TwinWorld {
         let pin_mass = PIN_DENSITY_KG_M3 * std::f64::consts::PI * pin_r * pin_r * pin_l;
         let body_mass = (component.mass_kg - pin_mass * component.pin_count() as f64).max(1e-4);
         let socket = ColliderBuilder::cuboid(0.5 * bx, 0.5 * by, 0.5 * bz)
-            .position(pose_to_rapier(&(last_from_tool * Pose::translation(0.0, 0.0, 0.5 * bz))))
+            .position(pose_to_rapier(
+                &(last_from_tool * Pose::translation(0.0, 0.0, 0.5 * bz)),
+            ))
             .mass(body_mass)
             .friction(settings.friction)
             .collision_groups(tool_groups)
             .user_data(TAG_TOOL)
             .build();
-        world.colliders.insert_with_parent(socket, tool_body, &mut world.bodies);
+        world
+            .colliders
+            .insert_with_parent(socket, tool_body, &mut world.bodies);
 
         // The pins: each a body on a spherical joint at its root with an implicit angular
         // spring k L^2 about X and Y (and twist), rest shape from the defects.
-        let world_from_tool_0 = pose_from_rapier(world.bodies[tool_body].position()) * last_from_tool;
+        let world_from_tool_0 =
+            pose_from_rapier(world.bodies[tool_body].position()) * last_from_tool;
         let k_theta = component.pin_bending_stiffness_n_per_m * pin_l * pin_l;
         let mut pins = Vec::new();
         for (i, root) in component.pin_positions_in_tool().iter().enumerate() {
@@ -236,12 +248,17 @@ impl TwinWorld {
             let dir = Vector3::new(d.x, d.y, -(pin_l * pin_l - d.norm_squared()).sqrt());
             let bend = UnitQuaternion::rotation_between(&-Vector3::z(), &dir)
                 .unwrap_or_else(UnitQuaternion::identity);
-            let tool_from_pin = Pose::from_parts(::nalgebra::Translation3::new(root.x, root.y, 0.0), bend);
+            let tool_from_pin =
+                Pose::from_parts(::nalgebra::Translation3::new(root.x, root.y, 0.0), bend);
             let inertia_transverse = pin_mass * pin_l * pin_l / 12.0;
             let mprops = MassProperties::new(
                 RVector::new(0.0, 0.0, -0.5 * pin_l),
                 pin_mass,
-                RVector::new(inertia_transverse, inertia_transverse, 0.5 * pin_mass * pin_r * pin_r),
+                RVector::new(
+                    inertia_transverse,
+                    inertia_transverse,
+                    0.5 * pin_mass * pin_r * pin_r,
+                ),
             );
             let body = world.bodies.insert(
                 RigidBodyBuilder::dynamic()
@@ -256,7 +273,9 @@ impl TwinWorld {
                 .collision_groups(tool_groups)
                 .user_data(TAG_TOOL)
                 .build();
-            world.colliders.insert_with_parent(c, body, &mut world.bodies);
+            world
+                .colliders
+                .insert_with_parent(c, body, &mut world.bodies);
             let j = GenericJointBuilder::new(JointAxesMask::LOCKED_SPHERICAL_AXES)
                 .local_frame1(pose_to_rapier(&(last_from_tool * tool_from_pin)))
                 .local_frame2(RPose::IDENTITY)
@@ -293,9 +312,8 @@ impl TwinWorld {
             &mut world.bodies,
         );
 
-        let link_id = |h: RigidBodyHandle, w: &PhysicsWorld| {
-            w.multibody_joints.rigid_body_link(h).copied()
-        };
+        let link_id =
+            |h: RigidBodyHandle, w: &PhysicsWorld| w.multibody_joints.rigid_body_link(h).copied();
         let Some(tool_link) = link_id(tool_body, &world) else {
             return Err(SimError::UrdfContent {
                 message: "the wrist is not in the multibody".into(),
@@ -309,16 +327,11 @@ impl TwinWorld {
         for pin in &mut pins {
             pin.link_id = link_id(pin.body, &world).map_or(0, |l| l.id);
         }
-        let mut joint_efforts_nm = [0.0; 6];
-        for (k, (joint, _)) in arm.chain.iter().enumerate() {
-            joint_efforts_nm[k] = joint.effort_nm;
-        }
         let n_pins = pins.len();
         let mut twin = Self {
             world,
             multibody,
             joint_links,
-            joint_efforts_nm,
             tool_body,
             last_from_tool,
             pins,
@@ -327,13 +340,13 @@ impl TwinWorld {
             settings,
             pin_loads_n: vec![None; n_pins],
         };
-        twin.settle_topology(q_rad, k_theta, component);
+        twin.settle_topology(q_rad, k_theta);
         Ok(twin)
     }
 
     /// Gives the multibody its degrees of freedom, sets the joints to `q_rad`, and installs the
     /// pin springs and damping.
-    fn settle_topology(&mut self, q_rad: &Joints, k_theta: f64, component: &ComponentSpec) {
+    fn settle_topology(&mut self, q_rad: &Joints, k_theta: f64) {
         let dt = self.world.integration_parameters.dt;
         self.world.integration_parameters.dt = 0.0;
         self.world.step();
@@ -341,7 +354,11 @@ impl TwinWorld {
         let links = self.joint_links;
         let pin_links: Vec<usize> = self.pins.iter().map(|p| p.link_id).collect();
         let damping = k_theta * self.settings.pin_damping_time_s;
-        let Some(mb) = self.world.multibody_joints.get_multibody_mut(self.multibody) else {
+        let Some(mb) = self
+            .world
+            .multibody_joints
+            .get_multibody_mut(self.multibody)
+        else {
             return;
         };
         // Degrees of freedom are laid out link by link.
@@ -366,7 +383,6 @@ impl TwinWorld {
                 mb.damping_mut()[offsets[*id] + a] = damping;
             }
         }
-        let _ = component;
         mb.forward_kinematics(&self.world.bodies, true);
         mb.update_rigid_bodies(&mut self.world.bodies, true);
         for (k, id) in links.iter().enumerate() {
@@ -380,7 +396,6 @@ impl TwinWorld {
                 );
             }
         }
-        let _ = self.joint_efforts_nm;
         for pin in &mut self.pins {
             pin.dof = offsets[pin.link_id];
         }
@@ -410,7 +425,11 @@ impl TwinWorld {
     /// contact wrench on the tool side during the step.
     pub(crate) fn step(&mut self, q_ref: &Joints, qd_ref: &Joints) -> WorldWrench {
         let (k, c) = (self.settings.joint_stiffness, self.settings.joint_damping);
-        if let Some(mb) = self.world.multibody_joints.get_multibody_mut(self.multibody) {
+        if let Some(mb) = self
+            .world
+            .multibody_joints
+            .get_multibody_mut(self.multibody)
+        {
             for (i, id) in self.joint_links.iter().enumerate() {
                 if let Some(link) = mb.link_mut(*id) {
                     link.joint
@@ -424,7 +443,9 @@ impl TwinWorld {
             rb.reset_forces(false);
             rb.reset_torques(false);
             if let Some(f) = load {
-                let tip = rb.position().transform_point(RVector::new(0.0, 0.0, -pin.length_m));
+                let tip = rb
+                    .position()
+                    .transform_point(RVector::new(0.0, 0.0, -pin.length_m));
                 rb.add_force_at_point(vec_to_rapier(f), tip, true);
             }
         }
@@ -440,7 +461,11 @@ impl TwinWorld {
         let dt = self.world.integration_parameters.dt;
         let origin = self.world_from_tool().translation.vector;
         let mut w = WorldWrench::default();
-        for pair in self.world.narrow_phase.contact_pairs_with(self.board_collider) {
+        for pair in self
+            .world
+            .narrow_phase
+            .contact_pairs_with(self.board_collider)
+        {
             let (other, board_is_first) = if pair.collider1 == self.board_collider {
                 (pair.collider2, true)
             } else {
@@ -485,7 +510,11 @@ impl TwinWorld {
     /// Plastic update: a pin whose elastic tip force passes the damage threshold takes a
     /// permanent set that brings the force back to the threshold (perfect plasticity).
     fn update_plastic(&mut self) {
-        let Some(mb) = self.world.multibody_joints.get_multibody_mut(self.multibody) else {
+        let Some(mb) = self
+            .world
+            .multibody_joints
+            .get_multibody_mut(self.multibody)
+        else {
             return;
         };
         for pin in &mut self.pins {

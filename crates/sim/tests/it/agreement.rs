@@ -11,17 +11,20 @@ use crate::common::{guarded_insertion, paper_task, shifted};
 
 /// One random case: the pins' tip offsets and the commanded tool offset from the true pose.
 #[derive(Debug, Clone)]
-pub struct Case {
+pub(crate) struct Case {
     /// Per-pin tip offsets (tool frame, m).
-    pub defects: Vec<Vector2<f64>>,
+    pub(crate) defects: Vec<Vector2<f64>>,
     /// Commanded tool offset from the true insertion pose (m).
-    pub offset: Vector2<f64>,
+    pub(crate) offset: Vector2<f64>,
 }
 
 /// Draws a case: offset uniform in a 0.7 mm square, each pin bent with probability 0.3 by up
 /// to 0.3 mm in a uniform direction.
-pub fn draw_case(rng: &mut ChaCha8Rng, pins: usize) -> Case {
-    let offset = Vector2::new(rng.random_range(-0.00035..0.00035), rng.random_range(-0.00035..0.00035));
+pub(crate) fn draw_case(rng: &mut ChaCha8Rng, pins: usize) -> Case {
+    let offset = Vector2::new(
+        rng.random_range(-0.00035..0.00035),
+        rng.random_range(-0.00035..0.00035),
+    );
     let defects = (0..pins)
         .map(|_| {
             if rng.random_bool(0.3) {
@@ -38,7 +41,7 @@ pub fn draw_case(rng: &mut ChaCha8Rng, pins: usize) -> Case {
 
 /// Geometric margin: clearance minus the worst tip's distance from its hole centre (m);
 /// feasible when >= 0.
-pub fn geometric_margin(case: &Case, clearance_m: f64) -> f64 {
+pub(crate) fn geometric_margin(case: &Case, clearance_m: f64) -> f64 {
     let worst = case
         .defects
         .iter()
@@ -49,7 +52,7 @@ pub fn geometric_margin(case: &Case, clearance_m: f64) -> f64 {
 
 /// The physics outcome: a guarded descent from 3.2 mm above (tips 0.7 mm over the board) at 10 mm/s with a 2 N guard
 /// inserts every pin.
-pub fn physics_inserts(case: &Case, seed: u64) -> bool {
+pub(crate) fn physics_inserts(case: &Case, seed: u64) -> bool {
     let task = paper_task();
     let truth = WorldTruth {
         defects: PinDefects {
@@ -80,9 +83,18 @@ fn physics_agrees_with_geometry_on_a_random_sample() {
             report.push((margin, physics));
         }
     }
-    // Disagreements may only sit right at the boundary (within 10 um).
+    // Disagreements may only sit within the band that pin compliance opens: a tip over the
+    // rim by d can be pushed in by a lateral contact force k d, and the 2 N guard bounds that
+    // force, so |margin| < 2 N / k (0.1 mm for the paper's pins).
+    let band = 2.0 / task.component.pin_bending_stiffness_n_per_m;
     for (margin, _) in &report {
-        assert!(margin.abs() < 1e-5, "disagreement far from the boundary: {report:?}");
+        assert!(
+            margin.abs() < band,
+            "disagreement far from the boundary: {report:?}"
+        );
     }
-    assert!(agree * 100 >= n as usize * 87, "{agree}/{n} agree: {report:?}");
+    assert!(
+        agree * 100 >= n as usize * 87,
+        "{agree}/{n} agree: {report:?}"
+    );
 }

@@ -10,10 +10,10 @@ use pintwin_kinematics::{READY_Q_RAD, UrKinematics};
 use pintwin_sim::SimArm;
 
 /// Insertion depth of the fixtures: tips 0.9 mm below the 1.6 mm board at full insertion.
-pub const INSERTION_DEPTH_M: f64 = 0.0025;
+pub(crate) const INSERTION_DEPTH_M: f64 = 0.0025;
 
 /// The paper's socket and board with the true insertion pose at the ready tool pose.
-pub fn paper_task() -> Task {
+pub(crate) fn paper_task() -> Task {
     let nominal = UrKinematics::ur10().fk_tool(&READY_Q_RAD);
     Task {
         component: ComponentSpec::paper_dip8(),
@@ -25,7 +25,7 @@ pub fn paper_task() -> Task {
 }
 
 /// A world with the given pin tip offsets (none when empty).
-pub fn truth_with(defects: &[(usize, Vector2<f64>)]) -> WorldTruth {
+pub(crate) fn truth_with(defects: &[(usize, Vector2<f64>)]) -> WorldTruth {
     let task = paper_task();
     let mut d = PinDefects::none(task.component.pin_count());
     for (i, o) in defects {
@@ -35,7 +35,7 @@ pub fn truth_with(defects: &[(usize, Vector2<f64>)]) -> WorldTruth {
 }
 
 /// `pose` moved by `(dx, dy, dz)` in the world.
-pub fn shifted(pose: &Pose, dx: f64, dy: f64, dz: f64) -> Pose {
+pub(crate) fn shifted(pose: &Pose, dx: f64, dy: f64, dz: f64) -> Pose {
     Pose::from_parts(
         (pose.translation.vector + Vector3::new(dx, dy, dz)).into(),
         pose.rotation,
@@ -43,14 +43,14 @@ pub fn shifted(pose: &Pose, dx: f64, dy: f64, dz: f64) -> Pose {
 }
 
 /// Joint positions reaching `pose`, nearest `seed`.
-pub fn ik(kin: &UrKinematics, pose: &Pose, seed: &Joints) -> Joints {
+pub(crate) fn ik(kin: &UrKinematics, pose: &Pose, seed: &Joints) -> Joints {
     *kin.ik_nearest(pose, seed)
         .first()
         .expect("the test poses are reachable")
 }
 
 /// A twin of `truth` with the tool at `start` and default twin parameters.
-pub fn arm_at(truth: &WorldTruth, start: &Pose, seed: u64) -> (SimArm, Joints) {
+pub(crate) fn arm_at(truth: &WorldTruth, start: &Pose, seed: u64) -> (SimArm, Joints) {
     let kin = UrKinematics::ur10();
     let q = ik(&kin, start, &READY_Q_RAD);
     let arm = SimArm::new(truth, &TwinParams::default(), q, seed).expect("valid world");
@@ -59,21 +59,21 @@ pub fn arm_at(truth: &WorldTruth, start: &Pose, seed: u64) -> (SimArm, Joints) {
 
 /// What one tick of a scripted motion saw.
 #[derive(Debug, Clone, Copy)]
-pub struct TickRecord {
+pub(crate) struct TickRecord {
     /// The commanded tool pose of this tick.
-    pub planned: Pose,
+    pub(crate) planned: Pose,
     /// The simulated tool pose after the tick.
-    pub actual: Pose,
+    pub(crate) actual: Pose,
     /// The measured wrist force (N).
-    pub measured_force_n: f64,
+    pub(crate) measured_force_n: f64,
     /// The true contact force (N).
-    pub true_force_n: f64,
+    pub(crate) true_force_n: f64,
 }
 
 /// Streams a straight tool path from `from` to `to` at `speed_m_s`, one IK solution per driver
 /// tick, then holds `to` for `hold_ticks`. Stops early when `stop` says so. Returns the ticks
 /// and the last commanded joints.
-pub fn straight_line(
+pub(crate) fn straight_line(
     arm: &mut SimArm,
     q_seed: Joints,
     from: &Pose,
@@ -113,19 +113,19 @@ pub fn straight_line(
 /// Outcome of a guarded insertion: descend from `above_m` over `target` to `target`, stopping
 /// when the measured wrist force passes `limit_n`.
 #[derive(Debug, Clone)]
-pub struct Insertion {
+pub(crate) struct Insertion {
     /// Pins through the board at the end.
-    pub through: usize,
+    pub(crate) through: usize,
     /// Whether the force guard stopped the motion.
-    pub collided: bool,
+    pub(crate) collided: bool,
     /// Largest true contact force before the end (N).
-    pub max_true_force_n: f64,
+    pub(crate) max_true_force_n: f64,
     /// The ticks.
-    pub ticks: Vec<TickRecord>,
+    pub(crate) ticks: Vec<TickRecord>,
 }
 
 /// A guarded descent onto `target` (the commanded insertion pose) in a twin of `truth`.
-pub fn guarded_insertion(
+pub(crate) fn guarded_insertion(
     truth: &WorldTruth,
     target: &Pose,
     above_m: f64,

@@ -2,12 +2,8 @@
 //! clearance lands on the board, trips the 2 N guard quickly and never goes through; a bent
 //! pin blocks the nominal pose but not the centre of the feasible region.
 
+use crate::common::{arm_at, guarded_insertion, paper_task, shifted, straight_line, truth_with};
 use nalgebra::Vector2;
-use pintwin_sim::SimArm;
-
-use crate::common::{
-    INSERTION_DEPTH_M, arm_at, guarded_insertion, paper_task, shifted, straight_line, truth_with,
-};
 
 #[test]
 fn aligned_insertion_goes_through_with_low_force() {
@@ -49,14 +45,22 @@ fn offset_beyond_clearance_lands_trips_quickly_and_never_passes() {
     });
     let first = first_contact_z.expect("the tips touched the board");
     let trip = trip_z.expect("the guard tripped");
-    assert!(first - trip < 0.0005, "travel after contact {} m", first - trip);
+    assert!(
+        first - trip < 0.0005,
+        "travel after contact {} m",
+        first - trip
+    );
     assert_eq!(arm.pins_through_board(), 0);
     // The tips rest on the board's top surface.
     let board_from_world = arm.world_from_board().inverse();
     for tip in arm.pin_tip_positions_in_world() {
         let z = (board_from_world * nalgebra::Point3::from(tip)).z;
         let q = board_from_world * nalgebra::Point3::from(tip);
-        assert!(z > -0.0001, "tip at {q:?} m in the board frame; offsets {:?}", arm.pin_tip_offsets_m());
+        assert!(
+            z > -0.0001,
+            "tip at {q:?} m in the board frame; offsets {:?}",
+            arm.pin_tip_offsets_m()
+        );
     }
     // Push on, slowly, to 20 N.
     let here = arm.world_from_tool();
@@ -72,7 +76,7 @@ fn offset_beyond_clearance_lands_trips_quickly_and_never_passes() {
 
 /// The centre of the region of tool offsets that puts every tip inside its clearance, by a
 /// grid search over the offset plane (fine enough for the tests: 5 um).
-pub fn feasible_centre(offsets: &[Vector2<f64>], clearance_m: f64) -> Option<Vector2<f64>> {
+pub(crate) fn feasible_centre(offsets: &[Vector2<f64>], clearance_m: f64) -> Option<Vector2<f64>> {
     let step = 5e-6;
     let mut sum = Vector2::zeros();
     let mut n = 0usize;
@@ -102,11 +106,12 @@ fn bent_pin_blocks_the_nominal_pose_but_the_feasible_centre_inserts() {
 
     let offsets = truth.defects.tip_offsets_m.clone();
     let centre = feasible_centre(&offsets, clearance).expect("a feasible region exists");
-    assert!((centre - Vector2::new(-0.00015, 0.0)).norm() < 1e-5, "{centre:?}");
+    assert!(
+        (centre - Vector2::new(-0.00015, 0.0)).norm() < 1e-5,
+        "{centre:?}"
+    );
     let target = shifted(&nominal, centre.x, centre.y, 0.0);
     let run = guarded_insertion(&truth, &target, 0.003, 0.005, 2.0, 5);
     assert!(!run.collided, "max force {} N", run.max_true_force_n);
     assert_eq!(run.through, 8);
-    let _ = INSERTION_DEPTH_M;
-    let _: Option<SimArm> = None;
 }

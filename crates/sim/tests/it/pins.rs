@@ -49,7 +49,10 @@ fn lateral_load_deflects_in_proportion_and_overload_bends_for_good() {
     assert_eq!(arm.damaged_pins(), vec![5]);
     let set = arm.pin_tip_offsets_m()[5];
     let expected = (overload - f_damage) / k;
-    assert!((-set.y - expected).abs() < 0.1 * expected, "set {set:?}, expected {expected}");
+    assert!(
+        (-set.y - expected).abs() < 0.1 * expected,
+        "set {set:?}, expected {expected}"
+    );
     let rest = arm.pin_rest_tip_offsets_m()[5];
     assert!((rest - set).norm() < 1e-6);
 }

@@ -30,7 +30,10 @@ fn static_reading_is_zero_within_the_noise_and_carries_the_bias() {
         assert!(v.abs() < 4.0 * sigma / (n as f64).sqrt(), "mean {mean:?}");
     }
     let rms_per_axis = (sq / (3.0 * n as f64)).sqrt();
-    assert!((rms_per_axis - sigma).abs() < 0.2 * sigma, "rms {rms_per_axis}");
+    assert!(
+        (rms_per_axis - sigma).abs() < 0.2 * sigma,
+        "rms {rms_per_axis}"
+    );
 
     let biased = TwinParams {
         ft_bias_force_n: [0.3, 0.0, -0.2],

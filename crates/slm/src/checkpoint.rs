@@ -1,0 +1,141 @@
+//! The run's history and its checkpoint: every iteration's rollouts and told fitness values,
+//! written atomically after each iteration. The CMA-ES state is restored by replaying the told
+//! values into a CMA-ES seeded as before (`pintwin-cmaes` has no serde support), which is exact
+//! because the search is seeded and deterministic.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::{RolloutMetrics, SlmError};
+
+/// Format version of checkpoint files.
+pub const CHECKPOINT_VERSION: u32 = 1;
+
+/// One rollout as the history keeps it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RolloutRow {
+    /// Iteration, from 0.
+    pub iteration: usize,
+    /// Candidate within the population.
+    pub candidate: usize,
+    /// Episode of the candidate.
+    pub episode: usize,
+    /// The searched parameters' values, in the space's order.
+    pub values: Vec<f64>,
+    /// What it measured.
+    pub metrics: RolloutMetrics,
+}
+
+/// One finished iteration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IterationRecord {
+    /// The fitness told to CMA-ES per candidate (minus the mean reward).
+    pub fitness: Vec<f64>,
+    /// Its rollouts, candidate-major.
+    pub rollouts: Vec<RolloutRow>,
+    /// Measured wall time of the iteration (s).
+    pub wall_s: f64,
+}
+
+/// A resumable run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// [`CHECKPOINT_VERSION`].
+    pub version: u32,
+    /// The training settings' fingerprint ([`crate::TrainConfig::fingerprint`]).
+    pub fingerprint: String,
+    /// Finished iterations, in order.
+    pub history: Vec<IterationRecord>,
+}
+
+impl Checkpoint {
+    /// The checkpoint file in an output folder.
+    pub fn path_in(dir: &Path) -> PathBuf {
+        dir.join("checkpoint.json")
+    }
+
+    /// Writes the checkpoint to `path` atomically (a temporary file, then a rename).
+    pub fn save(&self, path: &Path) -> Result<(), SlmError> {
+        let text = serde_json::to_string(self).map_err(|e| SlmError::Checkpoint {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+        write_atomic(path, text.as_bytes())
+    }
+
+    /// Reads a checkpoint and checks it belongs to a run with `fingerprint`.
+    pub fn load(path: &Path, fingerprint: &str) -> Result<Self, SlmError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SlmError::Io {
+            path: path.to_owned(),
+            action: "cannot read",
+            source,
+        })?;
+        let cp: Checkpoint = serde_json::from_str(&text).map_err(|e| SlmError::Checkpoint {
+            path: path.to_owned(),
+            message: format!("not a checkpoint: {e}"),
+        })?;
+        if cp.version != CHECKPOINT_VERSION {
+            return Err(SlmError::Checkpoint {
+                path: path.to_owned(),
+                message: format!(
+                    "version {} is not {CHECKPOINT_VERSION}",
+                    cp.version
+                ),
+            });
+        }
+        if cp.fingerprint != fingerprint {
+            return Err(SlmError::Checkpoint {
+                path: path.to_owned(),
+                message: "was written by a run with other settings (training file, scenario \
+                          or previous parameters changed); start afresh without --resume"
+                    .into(),
+            });
+        }
+        Ok(cp)
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so a
+/// killed process leaves the old file or the new one, never half of one.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SlmError> {
+    let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    name.push(".tmp");
+    let tmp = path.with_file_name(name);
+    let io = |p: &Path, source| SlmError::Io {
+        path: p.to_owned(),
+        action: "cannot write",
+        source,
+    };
+    {
+        use std::io::Write;
+        let mut f = std::fs::File::create(&tmp).map_err(|e| io(&tmp, e))?;
+        f.write_all(bytes).map_err(|e| io(&tmp, e))?;
+        f.sync_all().map_err(|e| io(&tmp, e))?;
+    }
+    std::fs::rename(&tmp, path).map_err(|e| io(path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trips_exactly_and_refuses_other_settings() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = Checkpoint::path_in(dir.path());
+        let cp = Checkpoint {
+            version: CHECKPOINT_VERSION,
+            fingerprint: "a".into(),
+            history: vec![IterationRecord {
+                fitness: vec![0.1 + 0.2, -1.0 / 3.0],
+                rollouts: Vec::new(),
+                wall_s: 1.5,
+            }],
+        };
+        cp.save(&path).unwrap();
+        assert_eq!(Checkpoint::load(&path, "a").unwrap(), cp);
+        let e = Checkpoint::load(&path, "b").unwrap_err().to_string();
+        assert!(e.contains("other settings"), "{e}");
+    }
+}

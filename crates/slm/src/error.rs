@@ -1,0 +1,67 @@
+//! The crate's error type: bad training files, unusable inputs, checkpoint and output I/O.
+
+use std::path::PathBuf;
+
+/// What stops a training run (a failed rollout is not an error: it is a penalised value).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SlmError {
+    /// A file cannot be read or written.
+    #[error("{}: {action}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What was being done (`cannot read`, `cannot write`).
+        action: &'static str,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The training file is not valid TOML for its format (unknown key, wrong type).
+    #[error("{}: {message}", path.display())]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// The parser's message, naming the key.
+        message: String,
+    },
+    /// A value of the training file makes no sense.
+    #[error("{}: {key} = {value} {expected}", path.display())]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// The key (`train.iterations`).
+        key: String,
+        /// The value given, as written.
+        value: String,
+        /// What was expected.
+        expected: String,
+    },
+    /// The base scenario or a parameter file cannot be used.
+    #[error("{0}")]
+    Scenario(#[from] pintwin_episode::ScenarioError),
+    /// The PIM task set cannot be built.
+    #[error("PIM task set: {0}")]
+    Pim(#[from] pintwin_pim::PimError),
+    /// The learning CMA-ES refused its settings.
+    #[error("CMA-ES: {0}")]
+    Cmaes(#[from] pintwin_cmaes::CmaesError),
+    /// A checkpoint cannot be used to resume this run.
+    #[error("{}: {message}", path.display())]
+    Checkpoint {
+        /// The checkpoint file.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
+    /// The learning-curve chart cannot be drawn.
+    #[error("{}: cannot draw the chart: {message}", path.display())]
+    Plot {
+        /// The image file.
+        path: PathBuf,
+        /// The drawing backend's message.
+        message: String,
+    },
+    /// The rayon thread pool cannot be built.
+    #[error("thread pool: {0}")]
+    ThreadPool(String),
+}

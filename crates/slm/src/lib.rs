@@ -1,0 +1,24 @@
+#![doc = include_str!("../README.md")]
+
+mod checkpoint;
+mod config;
+mod error;
+mod plot;
+mod report;
+mod rollout;
+mod space;
+mod trainer;
+
+pub use checkpoint::{Checkpoint, IterationRecord, RolloutRow, write_atomic};
+pub use config::{Phase, TrainConfig};
+pub use error::SlmError;
+pub use plot::{learning_curve, reward_range};
+pub use report::{correlation_table, curve_csv, pearson, write_outputs};
+pub use rollout::{
+    ArmFactory, ArmRunner, FAILED_INSERTION_REWARD, FAILED_PIM_REWARD, PIM_MAX_TRIALS, PimRunner,
+    RolloutJob, RolloutMetrics, RolloutRunner, SECONDS_PER_QP_STEP, guarded,
+};
+pub use space::{Dimension, ParamSpace, full_key};
+pub use trainer::{
+    EVALUATION_SEED, EvalStats, Evaluation, Progress, TrainOptions, TrainOutcome, train, train_with,
+};

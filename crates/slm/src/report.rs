@@ -1,0 +1,280 @@
+//! The run's results in its output folder: `params.toml`, `learned.toml`, `curve.csv`,
+//! `curve.png` and `report.md` (settings, evaluation, learning curve, parameter-metric
+//! correlations as in the paper's Fig. 6a).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use pintwin_episode::SECONDS_PER_PIN_CHECK;
+
+use crate::checkpoint::write_atomic;
+use crate::{RolloutMetrics, SECONDS_PER_QP_STEP, SlmError, TrainConfig, TrainOutcome};
+
+/// The metrics correlated with the parameters, with how to read them from a rollout.
+const METRICS: [(&str, fn(&RolloutMetrics) -> f64); 7] = [
+    ("reward", |m| m.reward),
+    ("success", |m| f64::from(u8::from(m.success))),
+    ("attempts", |m| f64::from(m.attempts)),
+    ("t_insert_s", |m| m.t_insert_s),
+    ("collisions", |m| f64::from(m.collisions)),
+    ("peak_force_n", |m| m.peak_force_n),
+    ("t_comp_s", |m| m.t_comp_s),
+];
+
+/// Writes every result file of `outcome` into `dir`.
+pub fn write_outputs(dir: &Path, config: &TrainConfig, outcome: &TrainOutcome) -> Result<(), SlmError> {
+    write_atomic(&dir.join("params.toml"), outcome.params.to_toml().as_bytes())?;
+    write_atomic(
+        &dir.join("learned.toml"),
+        config.space.learned_toml(&outcome.params).as_bytes(),
+    )?;
+    write_atomic(&dir.join("curve.csv"), curve_csv(config, outcome).as_bytes())?;
+    crate::plot::learning_curve(&dir.join("curve.png"), outcome)?;
+    write_atomic(&dir.join("report.md"), report_md(config, outcome).as_bytes())?;
+    Ok(())
+}
+
+/// One row per rollout: iteration, candidate, episode, parameters, metrics, reward.
+pub fn curve_csv(config: &TrainConfig, outcome: &TrainOutcome) -> String {
+    let mut out = String::from("iteration,candidate,episode");
+    for d in &config.space.dims {
+        let _ = write!(out, ",{}", d.key);
+    }
+    out.push_str(
+        ",success,outcome,attempts,t_insert_s,collisions,peak_force_n,infeasible_plans,\
+         pim_checks,t_comp_s,qp_steps,plan_wall_s,wall_s,reward,note\n",
+    );
+    for rec in &outcome.history {
+        for r in &rec.rollouts {
+            let m = &r.metrics;
+            let _ = write!(out, "{},{},{}", r.iteration + 1, r.candidate, r.episode);
+            for v in &r.values {
+                let _ = write!(out, ",{v}");
+            }
+            let _ = writeln!(
+                out,
+                ",{},{},{},{},{},{},{},{},{},{},{},{},{},\"{}\"",
+                u8::from(m.success),
+                m.outcome,
+                m.attempts,
+                m.t_insert_s,
+                m.collisions,
+                m.peak_force_n,
+                m.infeasible_plans,
+                m.pim_checks,
+                m.t_comp_s,
+                m.qp_steps,
+                m.plan_wall_s,
+                m.wall_s,
+                m.reward,
+                m.note.replace('"', "'")
+            );
+        }
+    }
+    out
+}
+
+/// Pearson correlation of `x` and `y`; `None` when either is constant.
+pub fn pearson(x: &[f64], y: &[f64]) -> Option<f64> {
+    let n = x.len().min(y.len());
+    if n < 2 {
+        return None;
+    }
+    let mx = x.iter().take(n).sum::<f64>() / n as f64;
+    let my = y.iter().take(n).sum::<f64>() / n as f64;
+    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for (a, b) in x.iter().zip(y).take(n) {
+        sxy += (a - mx) * (b - my);
+        sxx += (a - mx).powi(2);
+        syy += (b - my).powi(2);
+    }
+    if sxx <= 0.0 || syy <= 0.0 {
+        None
+    } else {
+        Some(sxy / (sxx * syy).sqrt())
+    }
+}
+
+/// The correlation table: one row per parameter (and the elite/population ratio when both are
+/// searched), one column per metric, over every rollout.
+pub fn correlation_table(config: &TrainConfig, outcome: &TrainOutcome) -> String {
+    let rows: Vec<_> = outcome.history.iter().flat_map(|h| &h.rollouts).collect();
+    let mut columns: Vec<(String, Vec<f64>)> = config
+        .space
+        .dims
+        .iter()
+        .enumerate()
+        .map(|(i, d)| (d.key.clone(), rows.iter().map(|r| r.values[i]).collect()))
+        .collect();
+    let idx = |k: &str| config.space.dims.iter().position(|d| d.key == k);
+    if let (Some(e), Some(p)) = (idx("pim.n_elite"), idx("pim.n_pop")) {
+        columns.push((
+            "pim.n_elite / pim.n_pop".into(),
+            rows.iter()
+                .map(|r| r.values[e].min(r.values[p]) / r.values[p].max(1.0))
+                .collect(),
+        ));
+    }
+    let mut out = String::from("| parameter |");
+    for (name, _) in METRICS {
+        let _ = write!(out, " {name} |");
+    }
+    out.push_str("\n|---|");
+    out.push_str(&"---:|".repeat(METRICS.len()));
+    out.push('\n');
+    for (name, xs) in &columns {
+        let _ = write!(out, "| {name} |");
+        for (_, f) in METRICS {
+            let ys: Vec<f64> = rows.iter().map(|r| f(&r.metrics)).collect();
+            match pearson(xs, &ys) {
+                Some(c) => {
+                    let _ = write!(out, " {c:+.2} |");
+                }
+                None => out.push_str(" - |"),
+            }
+        }
+        out.push('\n');
+    }
+    out
+}
+
+fn report_md(config: &TrainConfig, outcome: &TrainOutcome) -> String {
+    let rows: Vec<_> = outcome.history.iter().flat_map(|h| &h.rollouts).collect();
+    let total_wall: f64 = outcome.history.iter().map(|h| h.wall_s).sum();
+    let failures: Vec<_> = rows.iter().filter(|r| !r.metrics.note.is_empty()).collect();
+    let checks: u64 = rows.iter().map(|r| r.metrics.pim_checks).sum();
+    let steps: u64 = rows.iter().map(|r| r.metrics.qp_steps).sum();
+    let plan_wall: f64 = rows.iter().map(|r| r.metrics.plan_wall_s).sum();
+    let rollout_wall: f64 = rows.iter().map(|r| r.metrics.wall_s).sum();
+    let mut s = String::new();
+    let _ = writeln!(s, "# Training report: {}\n", config.path.display());
+    let _ = writeln!(s, "| setting | value |\n|---|---|");
+    let _ = writeln!(s, "| phase | {} |", config.phase.name());
+    if let Some(sc) = &config.scenario {
+        let _ = writeln!(s, "| base scenario | {} |", sc.path.display());
+    }
+    for p in &config.previous_params {
+        let _ = writeln!(s, "| previous parameters | {} |", p.display());
+    }
+    let _ = writeln!(
+        s,
+        "| iterations x population x episodes | {} x {} x {} (elite {}, sigma0 {} of each range) |",
+        config.iterations, config.population, config.episodes_per_candidate, config.elite, config.sigma0
+    );
+    let _ = writeln!(s, "| seed | {} |", config.seed);
+    let _ = writeln!(s, "| rollout budget | {} s |", config.rollout_budget_s);
+    let _ = writeln!(s, "| threads | {} |", outcome.threads);
+    let _ = writeln!(
+        s,
+        "| wall time | {:.1} s of iterations ({:.2} rollouts/s), {:.1} s of evaluation |",
+        total_wall,
+        rows.len() as f64 / total_wall.max(1e-9),
+        outcome.eval_wall_s
+    );
+    let _ = writeln!(
+        s,
+        "| rollouts | {} ({} failed abnormally) |",
+        rows.len(),
+        failures.len()
+    );
+    let _ = writeln!(
+        s,
+        "| t_comp model | {SECONDS_PER_PIN_CHECK:e} s per pin check; measured here: {} |",
+        if checks > 0 && !config.phase.on_arm() {
+            format!("{:.3e} s per check (rollout wall time / checks)", rollout_wall / checks as f64)
+        } else {
+            "-".into()
+        }
+    );
+    let _ = writeln!(
+        s,
+        "| OCCT compute model | {SECONDS_PER_QP_STEP:e} s per QP step in insertion; measured here: {} |\n",
+        if steps > 0 {
+            format!("{:.3e} s per step", plan_wall / steps as f64)
+        } else {
+            "-".into()
+        }
+    );
+
+    let _ = writeln!(s, "## Parameters\n\n| parameter | range | start | learned |\n|---|---|---:|---:|");
+    let start = config.space.decode(&config.space.start_normalised());
+    for ((d, a), b) in config.space.dims.iter().zip(&start).zip(&outcome.values) {
+        let _ = writeln!(s, "| {} | [{}, {}] | {} | {} |", d.key, d.min, d.max, a, b);
+    }
+    let ev = &outcome.evaluation;
+    let _ = writeln!(
+        s,
+        "\n## Evaluation\n\n{} held-out rollouts per parameter set (the same worlds for both, \
+         seeded apart from training).\n\n| | mean reward | sd | success | t_insert (s) | \
+         attempts | collisions | peak force (N) | t_comp (s) | wall per rollout (s) |\n\
+         |---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+        ev.rollouts
+    );
+    for (name, e) in [("start", &ev.start), ("learned", &ev.learned)] {
+        let _ = writeln!(
+            s,
+            "| {name} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.5} | {:.4} |",
+            e.mean_reward,
+            e.sd_reward,
+            e.success_rate,
+            e.mean_t_insert_s,
+            e.mean_attempts,
+            e.mean_collisions,
+            e.mean_peak_force_n,
+            e.mean_t_comp_s,
+            e.mean_wall_s
+        );
+    }
+    let (lo, hi) = crate::plot::reward_range(outcome);
+    let _ = writeln!(
+        s,
+        "\n## Learning curve\n\n![learning curve](curve.png)\n\nx: iteration 1 to {}; y: reward \
+         from {lo:.2} (bottom) to {hi:.2} (top), grid every tenth of each. Grey dots: rollouts; \
+         blue: mean reward of the iteration; green: best candidate's mean reward; red: held-out \
+         mean of the start parameters; black: of the learned ones. (No text in the image: it is \
+         drawn without system fonts.)\n\n| iteration | best candidate | mean | failed \
+         abnormally |\n|---:|---:|---:|---:|",
+        outcome.history.len()
+    );
+    for (i, h) in outcome.history.iter().enumerate() {
+        let best = h.fitness.iter().map(|f| -f).fold(f64::NEG_INFINITY, f64::max);
+        let mean = h.rollouts.iter().map(|r| r.metrics.reward).sum::<f64>()
+            / h.rollouts.len().max(1) as f64;
+        let failed = h.rollouts.iter().filter(|r| !r.metrics.note.is_empty()).count();
+        let _ = writeln!(s, "| {} | {best:.3} | {mean:.3} | {failed} |", i + 1);
+    }
+    let _ = writeln!(
+        s,
+        "\n## Parameter-metric correlations (Pearson, over all {} rollouts)\n\n{}",
+        rows.len(),
+        correlation_table(config, outcome)
+    );
+    if !failures.is_empty() {
+        let _ = writeln!(s, "\n## Abnormal rollouts\n");
+        for r in failures.iter().take(50) {
+            let _ = writeln!(
+                s,
+                "- iteration {} candidate {} episode {}: {}: {}",
+                r.iteration + 1,
+                r.candidate,
+                r.episode,
+                r.metrics.outcome,
+                r.metrics.note
+            );
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pearson_of_lines_and_constants() {
+        let x = [1.0, 2.0, 3.0, 4.0];
+        assert!((pearson(&x, &[2.0, 4.0, 6.0, 8.0]).unwrap() - 1.0).abs() < 1e-12);
+        assert!((pearson(&x, &[8.0, 6.0, 4.0, 2.0]).unwrap() + 1.0).abs() < 1e-12);
+        assert_eq!(pearson(&x, &[1.0; 4]), None);
+    }
+}

@@ -1,0 +1,466 @@
+//! One rollout of a candidate: a PIM task on the geometric oracle or an episode on an arm the
+//! caller builds, guarded (panic, NaN, budget) and scored by a deterministic reward.
+
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::time::Instant;
+
+use pintwin_core::{Arm, Event, ForceTorqueSensor, Joints, Observer, PlanSummary, WorldTruth};
+use pintwin_episode::{
+    EpisodeOptions, Params, SECONDS_PER_PIN_CHECK, Scenario, run_episode, sample_world,
+    start_joints,
+};
+use pintwin_kinematics::UrKinematics;
+use pintwin_pim::bench::{BenchConfig, BenchTask, run_task};
+use pintwin_pim::{GeometricOracle, PinGeometry, Proposer};
+use serde::{Deserialize, Serialize};
+
+use crate::SlmError;
+
+/// Trials per PIM task before it counts as failed (the paper's 20).
+pub const PIM_MAX_TRIALS: u32 = 20;
+
+/// Deterministic compute cost of one OCCT QP step (s): `t_insert` counts
+/// `steps * SECONDS_PER_QP_STEP` for every plan made in the insertion state instead of the
+/// measured plan time, so rewards do not depend on machine load. Calibrated once on the
+/// development machine (2-core VM) with the `rollouts` bench: mean measured plan time divided by
+/// the steps planned; the bench prints the measured value beside this one.
+pub const SECONDS_PER_QP_STEP: f64 = 2.0e-4;
+
+/// Reward of a rollout that panicked, produced NaN or failed to run, with the insertion reward:
+/// the paper's failure and infeasibility penalties, `-100 - 100`.
+pub const FAILED_INSERTION_REWARD: f64 = -200.0;
+
+/// Reward of a PIM rollout that panicked or produced NaN: the failure penalty and the whole
+/// trial budget, `-100 - 2 * 20`.
+pub const FAILED_PIM_REWARD: f64 = -100.0 - 2.0 * PIM_MAX_TRIALS as f64;
+
+/// What one rollout measured.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RolloutMetrics {
+    /// Whether the socket was inserted.
+    pub success: bool,
+    /// `inserted`, `gave_up`, `uninsertable`, `timeout`, `over_budget`, `panicked`, `nan`,
+    /// `error`.
+    pub outcome: String,
+    /// Insertion attempts (PIM: trials, a failed task counting the whole budget).
+    pub attempts: u32,
+    /// t_insert: simulated time in the insertion state plus modelled OCCT compute (s).
+    pub t_insert_s: f64,
+    /// Collisions.
+    pub collisions: u32,
+    /// Largest wrist force (N).
+    pub peak_force_n: f64,
+    /// Plans the tracker could not make.
+    pub infeasible_plans: u32,
+    /// The PIM's geometric checks.
+    pub pim_checks: u64,
+    /// t_comp from the checks (s).
+    pub t_comp_s: f64,
+    /// QP steps planned in the insertion state (the modelled OCCT compute's count).
+    pub qp_steps: u64,
+    /// Their measured plan time (s); reported, never rewarded.
+    pub plan_wall_s: f64,
+    /// Measured wall time of the rollout (s); reported, never rewarded.
+    pub wall_s: f64,
+    /// The phase's reward.
+    pub reward: f64,
+    /// Why a rollout failed abnormally (logged).
+    pub note: String,
+}
+
+impl RolloutMetrics {
+    fn failed(outcome: &str, note: String, reward: f64) -> Self {
+        Self {
+            success: false,
+            outcome: outcome.to_owned(),
+            attempts: 0,
+            t_insert_s: 0.0,
+            collisions: 0,
+            peak_force_n: 0.0,
+            infeasible_plans: 0,
+            pim_checks: 0,
+            t_comp_s: 0.0,
+            qp_steps: 0,
+            plan_wall_s: 0.0,
+            wall_s: 0.0,
+            reward,
+            note,
+        }
+    }
+
+    fn finite(&self) -> bool {
+        [
+            self.t_insert_s,
+            self.peak_force_n,
+            self.t_comp_s,
+            self.reward,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+    }
+}
+
+/// One rollout to run: a candidate's parameters and the seeds of its world and agent.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RolloutJob {
+    /// Iteration, from 0.
+    pub iteration: usize,
+    /// Candidate within the population.
+    pub candidate: usize,
+    /// Episode of the candidate.
+    pub episode: usize,
+    /// The parameters.
+    pub params: Params,
+    /// Seed of the world (twin: `sample_world`; PIM: unused).
+    pub world_seed: u64,
+    /// Seed of the agent and arm (proposer, sensor noise).
+    pub agent_seed: u64,
+    /// PIM: index into the task pool.
+    pub task_index: usize,
+}
+
+/// Runs rollouts; shared by the rayon workers.
+pub trait RolloutRunner: Sync {
+    /// Runs one rollout; never panics (a panic inside is caught and scored).
+    fn run(&self, job: &RolloutJob) -> RolloutMetrics;
+    /// The reward of an abnormally failed rollout.
+    fn failed_reward(&self) -> f64;
+}
+
+/// Runs `f`, turning a panic or a non-finite result into a failed rollout with `penalty`.
+pub fn guarded(penalty: f64, f: impl FnOnce() -> RolloutMetrics) -> RolloutMetrics {
+    let start = Instant::now();
+    let mut m = match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(m) if m.finite() => m,
+        Ok(m) => RolloutMetrics::failed(
+            "nan",
+            format!("non-finite metrics (outcome {}, reward {})", m.outcome, m.reward),
+            penalty,
+        ),
+        Err(payload) => {
+            let why = payload
+                .downcast_ref::<&str>()
+                .map(|s| (*s).to_owned())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".to_owned());
+            RolloutMetrics::failed("panicked", format!("panicked: {why}"), penalty)
+        }
+    };
+    m.wall_s = start.elapsed().as_secs_f64();
+    m
+}
+
+/// The PIM phase: tasks of the paper's benchmark judged by the geometric oracle.
+#[derive(Debug, Clone)]
+pub struct PimRunner {
+    config: BenchConfig,
+    geometry: PinGeometry,
+    tasks: Vec<BenchTask>,
+    budget_s: f64,
+}
+
+impl PimRunner {
+    /// A pool of `tasks` defective-chip tasks drawn from `seed` (the PIM benchmark's task
+    /// design), each rollout limited to `budget_s` of modelled compute.
+    pub fn new(tasks: usize, seed: u64, budget_s: f64) -> Result<Self, SlmError> {
+        let config = BenchConfig {
+            tasks,
+            seed,
+            max_trials: PIM_MAX_TRIALS,
+            ..BenchConfig::default()
+        };
+        let geometry = PinGeometry::new(&config.component, &config.board)?;
+        let tasks = pintwin_pim::bench::tasks(&config)?;
+        Ok(Self {
+            config,
+            geometry,
+            tasks,
+            budget_s,
+        })
+    }
+
+    /// Tasks in the pool.
+    pub fn task_count(&self) -> usize {
+        self.tasks.len()
+    }
+
+    fn run_inner(&self, job: &RolloutJob) -> RolloutMetrics {
+        let task = &self.tasks[job.task_index % self.tasks.len()];
+        let failed = |outcome: &str, note: String| {
+            RolloutMetrics::failed(outcome, note, FAILED_PIM_REWARD)
+        };
+        let oracle =
+            match GeometricOracle::new(&self.geometry, &task.defects, task.board_offset_xy_m) {
+                Ok(o) => o,
+                Err(e) => return failed("error", format!("oracle: {e}")),
+            };
+        let mut proposer = match Proposer::with_options(
+            &self.config.component,
+            &self.config.board,
+            &job.params.pim,
+            self.config.pim_options,
+            job.agent_seed,
+        ) {
+            Ok(p) => p,
+            Err(e) => return failed("error", format!("proposer: {e}")),
+        };
+        let run = run_task(&mut proposer, &oracle, PIM_MAX_TRIALS);
+        let t_comp_s = run.checks as f64 * SECONDS_PER_PIN_CHECK;
+        let over_budget = t_comp_s > self.budget_s;
+        let success = run.inserted && !over_budget;
+        let attempts = if success { run.trials } else { PIM_MAX_TRIALS };
+        let fail = if success { 0.0 } else { 1.0 };
+        let outcome = if over_budget {
+            "over_budget"
+        } else if run.inserted {
+            "inserted"
+        } else if run.judged_uninsertable {
+            "uninsertable"
+        } else {
+            "gave_up"
+        };
+        RolloutMetrics {
+            success,
+            outcome: outcome.to_owned(),
+            attempts,
+            t_insert_s: 0.0,
+            collisions: run.trials - u32::from(run.inserted),
+            peak_force_n: 0.0,
+            infeasible_plans: 0,
+            pim_checks: run.checks,
+            t_comp_s,
+            qp_steps: 0,
+            plan_wall_s: 0.0,
+            wall_s: 0.0,
+            reward: -100.0 * fail - 2.0 * f64::from(attempts) - t_comp_s,
+            note: if over_budget {
+                format!(
+                    "modelled compute {t_comp_s:.3} s exceeds the budget {} s",
+                    self.budget_s
+                )
+            } else {
+                String::new()
+            },
+        }
+    }
+}
+
+impl RolloutRunner for PimRunner {
+    fn run(&self, job: &RolloutJob) -> RolloutMetrics {
+        guarded(FAILED_PIM_REWARD, || self.run_inner(job))
+    }
+
+    fn failed_reward(&self) -> f64 {
+        FAILED_PIM_REWARD
+    }
+}
+
+/// Builds the arm of one rollout: world truth, scenario (with the candidate's parameters),
+/// start joints, seed. The CLI hands one that builds the rapier twin inside its safety layers.
+pub trait ArmFactory: Sync {
+    /// The arm.
+    type Arm: Arm + ForceTorqueSensor;
+    /// Why it could not be built.
+    type Error: std::fmt::Display;
+    /// Builds the arm.
+    fn build(
+        &self,
+        truth: &WorldTruth,
+        scenario: &Scenario,
+        q0: Joints,
+        seed: u64,
+    ) -> Result<Self::Arm, Self::Error>;
+}
+
+impl<A, E, F> ArmFactory for F
+where
+    A: Arm + ForceTorqueSensor,
+    E: std::fmt::Display,
+    F: Fn(&WorldTruth, &Scenario, Joints, u64) -> Result<A, E> + Sync,
+{
+    type Arm = A;
+    type Error = E;
+    fn build(&self, truth: &WorldTruth, scenario: &Scenario, q0: Joints, seed: u64) -> Result<A, E> {
+        self(truth, scenario, q0, seed)
+    }
+}
+
+/// The twin phases: one insertion episode of the base scenario per rollout on a fresh arm.
+pub struct ArmRunner<'a, F> {
+    factory: &'a F,
+    scenario: &'a Scenario,
+    kinematics: UrKinematics,
+    budget_s: f64,
+}
+
+impl<'a, F: ArmFactory> ArmRunner<'a, F> {
+    /// Episodes of `scenario` (its first site) on arms from `factory`, each limited to
+    /// `budget_s` of simulated time.
+    pub fn new(factory: &'a F, scenario: &'a Scenario, budget_s: f64) -> Self {
+        Self {
+            factory,
+            scenario,
+            kinematics: UrKinematics::ur10(),
+            budget_s,
+        }
+    }
+
+    fn run_inner(&self, job: &RolloutJob) -> RolloutMetrics {
+        let failed = |outcome: &str, note: String| {
+            RolloutMetrics::failed(outcome, note, FAILED_INSERTION_REWARD)
+        };
+        let mut scenario = self.scenario.clone();
+        scenario.params = job.params;
+        let site = scenario.sites()[0];
+        let truth = sample_world(&scenario, &site, job.world_seed);
+        let task = scenario.perceived_task(&site);
+        let q0 = match start_joints(&self.kinematics, &task, scenario.start_height_m) {
+            Ok(q) => q,
+            Err(e) => return failed("error", format!("start pose: {e}")),
+        };
+        let mut proposer = match Proposer::new(
+            &scenario.component,
+            &scenario.board,
+            &job.params.pim,
+            pintwin_episode::derive_seed(job.agent_seed, &[2]),
+        ) {
+            Ok(p) => p,
+            Err(e) => return failed("error", format!("proposer: {e}")),
+        };
+        let arm_seed = pintwin_episode::derive_seed(job.agent_seed, &[3]);
+        let mut arm = match self.factory.build(&truth, &scenario, q0, arm_seed) {
+            Ok(a) => a,
+            Err(e) => return failed("error", format!("arm: {e}")),
+        };
+        let mut plans = InsertionPlans::default();
+        let options = EpisodeOptions {
+            max_duration_s: self.budget_s,
+        };
+        let report = match run_episode(
+            &mut arm,
+            &task,
+            &job.params,
+            &mut proposer,
+            &self.kinematics,
+            &mut plans,
+            &options,
+        ) {
+            Ok(r) => r,
+            Err(e) => return failed("error", format!("episode: {e}")),
+        };
+        // t_insert with the modelled, not the measured, OCCT compute.
+        let in_insertion_s: f64 = report.attempt_log.iter().map(|a| a.insertion_time_s).sum();
+        let t_insert_s = in_insertion_s + plans.steps as f64 * SECONDS_PER_QP_STEP;
+        let fail = if report.success { 0.0 } else { 1.0 };
+        let infeas = if report.infeasible_plans > 0 { 1.0 } else { 0.0 };
+        let reward = -t_insert_s.powi(2)
+            - 10.0 * f64::from(report.collisions)
+            - 0.1 * report.peak_force_n
+            - 100.0 * infeas
+            - 100.0 * fail;
+        RolloutMetrics {
+            success: report.success,
+            outcome: report.outcome.clone(),
+            attempts: report.attempts,
+            t_insert_s,
+            collisions: report.collisions,
+            peak_force_n: report.peak_force_n,
+            infeasible_plans: report.infeasible_plans,
+            pim_checks: report.pim_checks,
+            t_comp_s: report.t_comp_s,
+            qp_steps: plans.steps,
+            plan_wall_s: plans.measured_s,
+            wall_s: 0.0,
+            reward,
+            note: if report.outcome == "timeout" {
+                format!("no verdict within the budget of {} s", self.budget_s)
+            } else {
+                String::new()
+            },
+        }
+    }
+}
+
+impl<F: ArmFactory> RolloutRunner for ArmRunner<'_, F> {
+    fn run(&self, job: &RolloutJob) -> RolloutMetrics {
+        guarded(FAILED_INSERTION_REWARD, || self.run_inner(job))
+    }
+
+    fn failed_reward(&self) -> f64 {
+        FAILED_INSERTION_REWARD
+    }
+}
+
+/// Counts the QP steps planned while the agent is in its insertion state.
+#[derive(Debug, Default)]
+struct InsertionPlans {
+    inserting: bool,
+    steps: u64,
+    measured_s: f64,
+}
+
+impl Observer for InsertionPlans {
+    fn observe(&mut self, event: &Event) {
+        match event {
+            Event::SiaTransition { to, .. } => self.inserting = to == "insertion",
+            Event::Plan {
+                compute_s, summary, ..
+            } if self.inserting => {
+                self.measured_s += compute_s;
+                if let PlanSummary::Planned { steps } = summary {
+                    self.steps += *steps as u64;
+                }
+            }
+            _ => {}
+        }
+    }
+
+    fn wants_ticks(&self) -> bool {
+        false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_is_a_penalised_rollout() {
+        let m = guarded(-7.0, || panic!("boom"));
+        assert_eq!(m.outcome, "panicked");
+        assert_eq!(m.reward, -7.0);
+        assert!(m.note.contains("boom"), "{}", m.note);
+    }
+
+    #[test]
+    fn nan_is_a_penalised_rollout() {
+        let m = guarded(-7.0, || RolloutMetrics {
+            peak_force_n: f64::NAN,
+            ..RolloutMetrics::failed("inserted", String::new(), 0.0)
+        });
+        assert_eq!(m.outcome, "nan");
+        assert_eq!(m.reward, -7.0);
+    }
+
+    #[test]
+    fn pim_rollouts_repeat_and_count_compute() {
+        let runner = PimRunner::new(4, 0, 10.0).unwrap();
+        let job = RolloutJob {
+            iteration: 0,
+            candidate: 0,
+            episode: 0,
+            params: Params::default(),
+            world_seed: 0,
+            agent_seed: 5,
+            task_index: 1,
+        };
+        let a = runner.run(&job);
+        let b = runner.run(&job);
+        assert_eq!((a.reward, a.pim_checks), (b.reward, b.pim_checks));
+        assert!(a.pim_checks > 0);
+        assert!(a.reward <= -2.0, "{}", a.reward);
+        let tight = PimRunner::new(4, 0, 1e-9).unwrap().run(&job);
+        assert_eq!(tight.outcome, "over_budget");
+        assert!(tight.reward <= -140.0);
+    }
+}

@@ -1,0 +1,350 @@
+//! The learning loop: CMA-ES asks for a population, its rollouts run in parallel on a local
+//! rayon pool with seeds derived from (run seed, iteration, candidate, episode), the mean
+//! rewards are told back, and the history is checkpointed after every iteration.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use pintwin_cmaes::{Bounds, Cmaes, CmaesOptions};
+use pintwin_episode::{Params, derive_seed};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::{
+    ArmFactory, ArmRunner, Checkpoint, IterationRecord, Phase, PimRunner, RolloutJob,
+    RolloutMetrics, RolloutRow, RolloutRunner, SlmError, TrainConfig,
+};
+
+/// Seed of the held-out evaluation worlds and tasks: the same for every run, so results of
+/// runs with different seeds are compared on the same worlds.
+pub const EVALUATION_SEED: u64 = 0x5EED_E7A1;
+
+/// How a run is carried out (nothing here changes its results).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrainOptions {
+    /// Rollout threads; `None`: all cores.
+    pub threads: Option<usize>,
+    /// Output folder (checkpoint, results).
+    pub out_dir: PathBuf,
+    /// Continue from the folder's checkpoint, if there is one.
+    pub resume: bool,
+}
+
+/// What the caller is told after each iteration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Progress {
+    /// Iterations finished.
+    pub iteration: usize,
+    /// Iterations in the run.
+    pub iterations: usize,
+    /// Best candidate's mean reward in this iteration.
+    pub best_reward: f64,
+    /// Mean reward over this iteration's rollouts.
+    pub mean_reward: f64,
+    /// Rollouts per second of wall time in this iteration.
+    pub rollouts_per_s: f64,
+    /// Rollouts that failed abnormally in this iteration, with why.
+    pub failures: Vec<String>,
+    /// Whether this iteration was replayed from the checkpoint.
+    pub replayed: bool,
+}
+
+/// Summary statistics of one parameter set over the evaluation rollouts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EvalStats {
+    /// Mean reward.
+    pub mean_reward: f64,
+    /// Standard deviation of the reward.
+    pub sd_reward: f64,
+    /// Fraction of successful rollouts.
+    pub success_rate: f64,
+    /// Mean t_insert (s).
+    pub mean_t_insert_s: f64,
+    /// Mean attempts (PIM: trials).
+    pub mean_attempts: f64,
+    /// Mean collisions.
+    pub mean_collisions: f64,
+    /// Mean peak force (N).
+    pub mean_peak_force_n: f64,
+    /// Mean modelled PIM compute t_comp (s).
+    pub mean_t_comp_s: f64,
+    /// Mean measured wall time per rollout (s).
+    pub mean_wall_s: f64,
+}
+
+impl EvalStats {
+    /// Statistics of `m`.
+    pub fn of(m: &[RolloutMetrics]) -> Self {
+        let n = m.len().max(1) as f64;
+        let mean = |f: &dyn Fn(&RolloutMetrics) -> f64| m.iter().map(f).sum::<f64>() / n;
+        let mean_reward = mean(&|r| r.reward);
+        let var = m
+            .iter()
+            .map(|r| (r.reward - mean_reward).powi(2))
+            .sum::<f64>()
+            / (n - 1.0).max(1.0);
+        Self {
+            mean_reward,
+            sd_reward: var.sqrt(),
+            success_rate: mean(&|r| f64::from(u8::from(r.success))),
+            mean_t_insert_s: mean(&|r| r.t_insert_s),
+            mean_attempts: mean(&|r| f64::from(r.attempts)),
+            mean_collisions: mean(&|r| f64::from(r.collisions)),
+            mean_peak_force_n: mean(&|r| r.peak_force_n),
+            mean_t_comp_s: mean(&|r| r.t_comp_s),
+            mean_wall_s: mean(&|r| r.wall_s),
+        }
+    }
+}
+
+/// The start parameters and the learned ones on the same held-out rollouts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Evaluation {
+    /// Rollouts per parameter set.
+    pub rollouts: usize,
+    /// The parameters the run started from.
+    pub start: EvalStats,
+    /// The learned parameters.
+    pub learned: EvalStats,
+}
+
+/// The result of a run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrainOutcome {
+    /// The learned parameters (the final CMA-ES mean, decoded), over the base parameters.
+    pub params: Params,
+    /// Their searched values, in the space's order.
+    pub values: Vec<f64>,
+    /// Every iteration.
+    pub history: Vec<IterationRecord>,
+    /// Held-out evaluation of the start and learned parameters.
+    pub evaluation: Evaluation,
+    /// Threads used.
+    pub threads: usize,
+    /// Wall time of the iterations run by this process (s), replayed ones excluded.
+    pub wall_s: f64,
+    /// Wall time of the evaluation (s).
+    pub eval_wall_s: f64,
+}
+
+/// Runs the phase of `config`: PIM tasks on the oracle, or episodes on arms from `factory`.
+pub fn train<F: ArmFactory>(
+    config: &TrainConfig,
+    factory: &F,
+    options: &TrainOptions,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<TrainOutcome, SlmError> {
+    match (config.phase, &config.scenario) {
+        (Phase::Pim, _) => {
+            let runner = PimRunner::new(config.tasks, config.seed, config.rollout_budget_s)?;
+            let eval = PimRunner::new(config.eval_rollouts, EVALUATION_SEED, config.rollout_budget_s)?;
+            train_with(config, &runner, &eval, options, progress)
+        }
+        (_, Some(scenario)) => {
+            let runner = ArmRunner::new(factory, scenario, config.rollout_budget_s);
+            train_with(config, &runner, &runner, options, progress)
+        }
+        (_, None) => Err(SlmError::Invalid {
+            path: config.path.clone(),
+            key: "train.scenario".into(),
+            value: "(missing)".into(),
+            expected: "is needed by this phase".into(),
+        }),
+    }
+}
+
+/// Runs the learning loop with `runner` for training and `eval` for the held-out evaluation.
+pub fn train_with<R: RolloutRunner, E: RolloutRunner>(
+    config: &TrainConfig,
+    runner: &R,
+    eval: &E,
+    options: &TrainOptions,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<TrainOutcome, SlmError> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.threads.unwrap_or(0))
+        .build()
+        .map_err(|e| SlmError::ThreadPool(e.to_string()))?;
+    let threads = pool.current_num_threads();
+    std::fs::create_dir_all(&options.out_dir).map_err(|source| SlmError::Io {
+        path: options.out_dir.clone(),
+        action: "cannot create",
+        source,
+    })?;
+    let cp_path = Checkpoint::path_in(&options.out_dir);
+    let fingerprint = config.fingerprint();
+    let mut checkpoint = if options.resume && cp_path.exists() {
+        Checkpoint::load(&cp_path, &fingerprint)?
+    } else {
+        Checkpoint {
+            version: crate::checkpoint::CHECKPOINT_VERSION,
+            fingerprint,
+            history: Vec::new(),
+        }
+    };
+    checkpoint.history.truncate(config.iterations);
+
+    let space = &config.space;
+    let n = space.len();
+    let mut es = Cmaes::new(
+        &space.start_normalised(),
+        CmaesOptions {
+            population_size: Some(config.population),
+            parent_number: Some(config.elite),
+            bounds: Some(Bounds::uniform(n, 0.0, 1.0)),
+            ..CmaesOptions::new(config.sigma0, derive_seed(config.seed, &[20]))
+        },
+    )?;
+    // Replay: the same seed and the same told values give the same state, bit for bit.
+    for (i, rec) in checkpoint.history.iter().enumerate() {
+        es.ask();
+        es.tell(&rec.fitness)?;
+        progress(&summary(config, i, rec, true));
+    }
+
+    let start = Instant::now();
+    for it in checkpoint.history.len()..config.iterations {
+        let t0 = Instant::now();
+        let candidates: Vec<Vec<f64>> = es.ask().iter().map(|x| x.as_slice().to_vec()).collect();
+        let values: Vec<Vec<f64>> = candidates.iter().map(|u| space.decode(u)).collect();
+        let jobs = training_jobs(config, it, &values);
+        let metrics: Vec<RolloutMetrics> =
+            pool.install(|| jobs.par_iter().map(|j| runner.run(j)).collect());
+        let e = config.episodes_per_candidate;
+        let fitness: Vec<f64> = metrics
+            .chunks(e)
+            .map(|c| -c.iter().map(|m| m.reward).sum::<f64>() / e as f64)
+            .collect();
+        es.tell(&fitness)?;
+        let rollouts = jobs
+            .iter()
+            .zip(metrics)
+            .map(|(j, m)| RolloutRow {
+                iteration: j.iteration,
+                candidate: j.candidate,
+                episode: j.episode,
+                values: values[j.candidate].clone(),
+                metrics: m,
+            })
+            .collect();
+        let rec = IterationRecord {
+            fitness,
+            rollouts,
+            wall_s: t0.elapsed().as_secs_f64(),
+        };
+        progress(&summary(config, it, &rec, false));
+        checkpoint.history.push(rec);
+        checkpoint.save(&cp_path)?;
+    }
+    let wall_s = start.elapsed().as_secs_f64();
+
+    let values = space.decode(es.mean().as_slice());
+    let params = space.apply(&config.base_params, &values);
+    let start_params = space.apply(&config.base_params, &space.decode(&space.start_normalised()));
+    let t_eval = Instant::now();
+    let evaluation = evaluate(config, eval, &pool, &start_params, &params);
+    Ok(TrainOutcome {
+        params,
+        values,
+        history: checkpoint.history,
+        evaluation,
+        threads,
+        wall_s,
+        eval_wall_s: t_eval.elapsed().as_secs_f64(),
+    })
+}
+
+fn training_jobs(config: &TrainConfig, it: usize, values: &[Vec<f64>]) -> Vec<RolloutJob> {
+    let e = config.episodes_per_candidate;
+    let mut jobs = Vec::with_capacity(values.len() * e);
+    for (c, v) in values.iter().enumerate() {
+        let params = config.space.apply(&config.base_params, v);
+        for k in 0..e {
+            let (it64, c64, k64) = (it as u64, c as u64, k as u64);
+            let key: Vec<u64> = if config.common_worlds {
+                vec![it64, k64]
+            } else {
+                vec![it64, c64, k64]
+            };
+            let slot = if config.common_worlds {
+                it * e + k
+            } else {
+                (it * values.len() + c) * e + k
+            };
+            jobs.push(RolloutJob {
+                iteration: it,
+                candidate: c,
+                episode: k,
+                params,
+                world_seed: derive_seed(config.seed, &[&[10], key.as_slice()].concat()),
+                agent_seed: derive_seed(config.seed, &[&[11], key.as_slice()].concat()),
+                task_index: slot % config.tasks,
+            });
+        }
+    }
+    jobs
+}
+
+fn evaluate<E: RolloutRunner>(
+    config: &TrainConfig,
+    eval: &E,
+    pool: &rayon::ThreadPool,
+    start: &Params,
+    learned: &Params,
+) -> Evaluation {
+    let k = config.eval_rollouts;
+    let jobs: Vec<RolloutJob> = [start, learned]
+        .iter()
+        .enumerate()
+        .flat_map(|(c, p)| {
+            (0..k).map(move |i| RolloutJob {
+                iteration: usize::MAX,
+                candidate: c,
+                episode: i,
+                params: **p,
+                world_seed: derive_seed(EVALUATION_SEED, &[10, i as u64]),
+                agent_seed: derive_seed(EVALUATION_SEED, &[11, i as u64]),
+                task_index: i,
+            })
+        })
+        .collect();
+    let metrics: Vec<RolloutMetrics> =
+        pool.install(|| jobs.par_iter().map(|j| eval.run(j)).collect());
+    let (a, b) = metrics.split_at(k);
+    Evaluation {
+        rollouts: k,
+        start: EvalStats::of(a),
+        learned: EvalStats::of(b),
+    }
+}
+
+fn summary(config: &TrainConfig, it: usize, rec: &IterationRecord, replayed: bool) -> Progress {
+    let n = rec.rollouts.len().max(1);
+    Progress {
+        iteration: it + 1,
+        iterations: config.iterations,
+        best_reward: rec
+            .fitness
+            .iter()
+            .map(|f| -f)
+            .fold(f64::NEG_INFINITY, f64::max),
+        mean_reward: rec.rollouts.iter().map(|r| r.metrics.reward).sum::<f64>() / n as f64,
+        rollouts_per_s: rec.rollouts.len() as f64 / rec.wall_s.max(1e-9),
+        failures: rec
+            .rollouts
+            .iter()
+            .filter(|r| !r.metrics.note.is_empty())
+            .map(|r| {
+                format!(
+                    "iteration {} candidate {} episode {}: {}: {}",
+                    r.iteration + 1,
+                    r.candidate,
+                    r.episode,
+                    r.metrics.outcome,
+                    r.metrics.note
+                )
+            })
+            .collect(),
+        replayed,
+    }
+}

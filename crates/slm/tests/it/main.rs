@@ -1,0 +1,7 @@
+//! Integration tests of the safe learning module: determinism across thread counts, replayed
+//! checkpoints, safety of failing rollouts, and a short run on the rapier twin.
+
+mod common;
+mod pim;
+mod safety;
+mod twin;

@@ -1,0 +1,82 @@
+//! The PIM phase on the oracle: identical results with 1 and 2 threads, an exact replay from a
+//! checkpoint, and complete output files.
+
+use crate::common::{config, no_arm, run};
+
+const SMALL: &str = "[train]\nphase = \"pim\"\niterations = 3\npopulation = 4\nelite = 2\n\
+                     seed = 9\nepisodes_per_candidate = 2\ntasks = 8\neval_rollouts = 4\n";
+
+#[test]
+fn one_and_two_threads_give_identical_runs() {
+    let c = config(SMALL);
+    let dir = tempfile::tempdir().unwrap();
+    let a = run(&c, &no_arm, 1, &dir.path().join("a"), false);
+    let b = run(&c, &no_arm, 2, &dir.path().join("b"), false);
+    assert_eq!(a.params, b.params);
+    assert_eq!(a.params.to_toml(), b.params.to_toml());
+    let rewards = |o: &pintwin_slm::TrainOutcome| -> Vec<f64> {
+        o.history
+            .iter()
+            .flat_map(|h| h.rollouts.iter().map(|r| r.metrics.reward))
+            .collect()
+    };
+    assert_eq!(rewards(&a), rewards(&b));
+    assert_eq!(a.evaluation.learned.mean_reward, b.evaluation.learned.mean_reward);
+    assert_eq!(a.threads, 1);
+    assert_eq!(b.threads, 2);
+    // Integers stay integers inside the paper's ranges.
+    a.params.validate().unwrap();
+    for r in a.history.iter().flat_map(|h| &h.rollouts) {
+        assert!(r.values.iter().all(|v| v.fract() == 0.0), "{:?}", r.values);
+    }
+}
+
+#[test]
+fn resuming_a_finished_prefix_replays_to_the_same_end() {
+    let c = config(SMALL);
+    let dir = tempfile::tempdir().unwrap();
+    let whole = run(&c, &no_arm, 2, &dir.path().join("whole"), false);
+    // A run of the first iteration only, then resumed with the full count.
+    let short = config(&SMALL.replace("iterations = 3", "iterations = 1"));
+    let part = dir.path().join("part");
+    run(&short, &no_arm, 1, &part, false);
+    // The fingerprint differs (iterations), so resuming the short run's checkpoint is refused.
+    let options = pintwin_slm::TrainOptions {
+        threads: Some(1),
+        out_dir: part.clone(),
+        resume: true,
+    };
+    let refused = pintwin_slm::train(&c, &no_arm, &options, &mut |_| {});
+    assert!(refused.is_err());
+    // Cut the whole run's checkpoint to one iteration and resume from it.
+    let cp_path = pintwin_slm::Checkpoint::path_in(&dir.path().join("whole"));
+    let mut cp = pintwin_slm::Checkpoint::load(&cp_path, &c.fingerprint()).unwrap();
+    cp.history.truncate(1);
+    let cut = dir.path().join("cut");
+    std::fs::create_dir_all(&cut).unwrap();
+    cp.save(&pintwin_slm::Checkpoint::path_in(&cut)).unwrap();
+    let resumed = run(&c, &no_arm, 1, &cut, true);
+    assert_eq!(resumed.params.to_toml(), whole.params.to_toml());
+    assert_eq!(resumed.history.len(), 3);
+}
+
+#[test]
+fn outputs_are_complete() {
+    let c = config(SMALL);
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o");
+    let o = run(&c, &no_arm, 2, &out, false);
+    pintwin_slm::write_outputs(&out, &c, &o).unwrap();
+    let params = pintwin_episode::Params::load(&out.join("params.toml")).unwrap();
+    assert_eq!(params, o.params);
+    let learned = pintwin_episode::Params::default()
+        .overlay(&out.join("learned.toml"))
+        .unwrap();
+    assert_eq!(learned.pim.n_smp, o.params.pim.n_smp);
+    let csv = std::fs::read_to_string(out.join("curve.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 3 * 4 * 2);
+    assert!(csv.lines().next().unwrap().starts_with("iteration,candidate,episode,pim.n_smp"));
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(md.contains("| pim.n_elite / pim.n_pop |"), "{md}");
+    assert!(std::fs::metadata(out.join("curve.png")).unwrap().len() > 1000);
+}

@@ -1,0 +1,113 @@
+//! `pintwin train`: the same `params.toml` byte for byte with 1 and 2 threads, and after a
+//! run killed with SIGKILL mid-run is resumed with `--resume`.
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use crate::common::{pintwin, root};
+
+/// A small PIM phase (the oracle, no physics), so the tests stay short.
+fn small_pim_file(dir: &Path, iterations: usize) -> std::path::PathBuf {
+    let path = dir.join("small-pim.toml");
+    std::fs::write(
+        &path,
+        format!(
+            "[train]\nphase = \"pim\"\niterations = {iterations}\npopulation = 4\nelite = 2\n\
+             sigma0 = 0.3\nseed = 3\nepisodes_per_candidate = 3\ntasks = 12\n\
+             rollout_budget_s = 2.0\neval_rollouts = 4\n"
+        ),
+    )
+    .unwrap();
+    path
+}
+
+fn train(file: &Path, out: &Path, extra: &[&str]) {
+    let mut args = vec!["train", file.to_str().unwrap(), "--out", out.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let o = pintwin(&args);
+    assert!(
+        o.status.success(),
+        "pintwin {args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+#[test]
+fn one_and_two_threads_learn_the_same_parameters() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = small_pim_file(dir.path(), 3);
+    let (a, b) = (dir.path().join("t1"), dir.path().join("t2"));
+    train(&file, &a, &["--threads", "1"]);
+    train(&file, &b, &["--threads", "2"]);
+    let pa = std::fs::read(a.join("params.toml")).unwrap();
+    assert_eq!(pa, std::fs::read(b.join("params.toml")).unwrap());
+    // The file is a parameter file `pintwin run --params` accepts.
+    let text = String::from_utf8(pa).unwrap();
+    assert!(text.contains("n_smp"), "{text}");
+    let csv = std::fs::read_to_string(a.join("curve.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 3 * 4 * 3, "one row per rollout");
+    let report = std::fs::read_to_string(a.join("report.md")).unwrap();
+    assert!(report.contains("correlations") && report.contains("curve.png"));
+    let png = std::fs::read(a.join("curve.png")).unwrap();
+    assert_eq!(&png[..4], b"\x89PNG");
+}
+
+#[test]
+fn a_killed_run_resumes_to_the_same_parameters() {
+    let dir = tempfile::tempdir().unwrap();
+    let iterations = 8;
+    let file = small_pim_file(dir.path(), iterations);
+    let whole = dir.path().join("whole");
+    train(&file, &whole, &["--threads", "2"]);
+
+    let killed = dir.path().join("killed");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pintwin"))
+        .args(["train", file.to_str().unwrap(), "--out", killed.to_str().unwrap()])
+        .args(["--threads", "2"])
+        .current_dir(root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    // Wait for the first checkpoint, then kill (SIGKILL) during a later iteration.
+    let checkpoint = killed.join("checkpoint.json");
+    let t0 = Instant::now();
+    while !checkpoint.exists() && t0.elapsed() < Duration::from_secs(120) {
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(checkpoint.exists(), "no checkpoint within 120 s");
+    assert!(
+        !killed.join("params.toml").exists(),
+        "the run finished before it was killed"
+    );
+    let cp: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&checkpoint).unwrap()).unwrap();
+    let done = cp["history"].as_array().unwrap().len();
+    assert!(done >= 1 && done < iterations, "{done} iterations checkpointed");
+
+    train(&file, &killed, &["--threads", "1", "--resume"]);
+    assert_eq!(
+        std::fs::read(whole.join("params.toml")).unwrap(),
+        std::fs::read(killed.join("params.toml")).unwrap()
+    );
+    let rows = |d: &Path| std::fs::read_to_string(d.join("curve.csv")).unwrap().lines().count();
+    assert_eq!(rows(&whole), rows(&killed));
+}
+
+#[test]
+fn a_bad_training_file_names_file_and_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.toml");
+    std::fs::write(
+        &path,
+        "[train]\nphase = \"pim\"\niterations = 2\npopulation = 4\nelite = 2\npopulaton = 3\n",
+    )
+    .unwrap();
+    let o = pintwin(&["train", path.to_str().unwrap(), "--out", dir.path().join("o").to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("bad.toml") && err.contains("populaton"), "{err}");
+}

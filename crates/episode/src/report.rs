@@ -7,6 +7,12 @@ use serde::{Deserialize, Serialize};
 /// bench (see the PIM crate's README), so rewards do not depend on machine load.
 pub const SECONDS_PER_PIN_CHECK: f64 = 2.0e-9;
 
+/// Deterministic compute cost of one clarabel iteration per horizon step of an OCCT plan (s),
+/// calibrated from the OCCT plan bench (T = 10: about 18 iterations in 0.25 ms). The report's
+/// t_insert uses this model, not the wall clock, so a seed gives the same report on any machine
+/// under any load; the measured wall time is printed beside it.
+pub const SECONDS_PER_QP_ITERATION_STEP: f64 = 1.4e-6;
+
 /// Wrist force above which contact counts as sustained in the report (N), the paper's 5 N.
 pub const SUSTAINED_FORCE_N: f64 = 5.0;
 
@@ -68,9 +74,11 @@ pub struct EpisodeReport {
     pub damaged_pins: Option<usize>,
     /// Simulated (or controller) time the episode covered (s).
     pub duration_s: f64,
-    /// Plans made and their total compute time (s).
+    /// Plans made.
     pub plans: u32,
-    /// Total OCCT compute time (s).
+    /// clarabel iterations of all plans.
+    pub qp_iterations: u64,
+    /// Total OCCT compute time by the deterministic cost model (s).
     pub plan_compute_s: f64,
     /// The PIM's deterministic compute count (pin checks).
     pub pim_checks: u64,

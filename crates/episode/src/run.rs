@@ -12,7 +12,8 @@ use pintwin_pim::{GoalProposer, Proposal, Proposer, goal_pose};
 use pintwin_sia::{Action, Sia, SiaInput, SiaOutcome, SiaOutput, SiaState};
 
 use crate::report::{
-    AttemptReport, EpisodeReport, SECONDS_PER_PIN_CHECK, SUSTAINED_FORCE_N, TracePoint,
+    AttemptReport, EpisodeReport, SECONDS_PER_PIN_CHECK, SECONDS_PER_QP_ITERATION_STEP,
+    SUSTAINED_FORCE_N, TracePoint,
 };
 use crate::{EpisodeError, Params};
 
@@ -90,7 +91,9 @@ struct Episode<'a, A: ?Sized> {
     stretch_5n_s: f64,
     longest_5n_s: f64,
     plans: u32,
+    qp_iterations: u64,
     plan_compute_s: f64,
+    plan_wall_s: f64,
     insertion_compute_s: f64,
     infeasible: u32,
     trace: Vec<TracePoint>,
@@ -126,7 +129,9 @@ impl<'a, A: Arm + ForceTorqueSensor + ?Sized> Episode<'a, A> {
             stretch_5n_s: 0.0,
             longest_5n_s: 0.0,
             plans: 0,
+            qp_iterations: 0,
             plan_compute_s: 0.0,
+            plan_wall_s: 0.0,
             insertion_compute_s: 0.0,
             infeasible: 0,
             trace: Vec::new(),
@@ -201,6 +206,15 @@ impl<'a, A: Arm + ForceTorqueSensor + ?Sized> Episode<'a, A> {
             tick += 1;
         }
         self.arm.stop()?;
+        observer.observe(&Event::Log {
+            time_s: state.time_s,
+            text: format!(
+                "OCCT: {} plans, {:.2} ms wall clock ({:.2} ms by the cost model)",
+                self.plans,
+                self.plan_wall_s * 1e3,
+                self.plan_compute_s * 1e3
+            ),
+        });
         Ok(self.report(&state, proposer, timed_out))
     }
 
@@ -288,9 +302,13 @@ impl<'a, A: Arm + ForceTorqueSensor + ?Sized> Episode<'a, A> {
             return false;
         }
         self.plans += 1;
-        self.plan_compute_s += out.plan_compute_s;
+        let steps = self.tracker.params().steps() as f64;
+        let model_s = f64::from(out.qp_iterations) * steps * SECONDS_PER_QP_ITERATION_STEP;
+        self.qp_iterations += u64::from(out.qp_iterations);
+        self.plan_compute_s += model_s;
+        self.plan_wall_s += out.plan_compute_s;
         if self.sia.state() == SiaState::Insertion {
-            self.insertion_compute_s += out.plan_compute_s;
+            self.insertion_compute_s += model_s;
         }
         let summary = if out.infeasible {
             self.infeasible += 1;
@@ -441,6 +459,7 @@ impl<'a, A: Arm + ForceTorqueSensor + ?Sized> Episode<'a, A> {
             damaged_pins: None,
             duration_s: state.time_s - self.t0_s,
             plans: self.plans,
+            qp_iterations: self.qp_iterations,
             plan_compute_s: self.plan_compute_s,
             pim_checks,
             t_comp_s: pim_checks as f64 * SECONDS_PER_PIN_CHECK,

@@ -62,7 +62,7 @@ fn nominal_inserts_at_the_first_attempt_without_force() {
 fn bent_pin_recovers_through_the_proposer() {
     let s = scenario("bent-pin.toml");
     let mut total_attempts = 0;
-    for seed in 0..5 {
+    for seed in 0..20 {
         let (r, _) = run(&s, seed);
         let truth = sample_world(&s, &s.sites()[0], seed);
         let d = truth.task.perceived_pose.inverse() * truth.task.nominal_pose;
@@ -107,13 +107,7 @@ fn same_seed_same_report() {
     let s = scenario("bent-pin.toml");
     let a = serde_json::to_string(&run(&s, 11).0).unwrap();
     let b = serde_json::to_string(&run(&s, 11).0).unwrap();
-    // Plan compute times are wall-clock; compare everything else.
-    let strip = |t: &str| {
-        let mut v: serde_json::Value = serde_json::from_str(t).unwrap();
-        for k in ["plan_compute_s", "t_insert_s", "reward_insertion"] {
-            v[k] = serde_json::Value::Null;
-        }
-        v
-    };
-    assert_eq!(strip(&a), strip(&b));
+    assert_eq!(a, b);
+    let c = serde_json::to_string(&run(&s, 12).0).unwrap();
+    assert_ne!(a, c, "another seed draws another world");
 }

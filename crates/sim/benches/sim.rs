@@ -1,6 +1,9 @@
 //! Benches of the twin, one thread. Target: at least 50x real time (one 1 ms physics step in
 //! under 20 us; a 3 s scripted insertion in under 60 ms).
 
+// criterion_group! generates an undocumented pub fn.
+#![allow(missing_docs)]
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use pintwin_core::{
     Arm, ArmCommand, BoardSpec, ComponentSpec, PinDefects, Pose, Task, TwinParams, WorldTruth,

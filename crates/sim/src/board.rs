@@ -134,7 +134,6 @@ pub(crate) fn board_shapes(board: &BoardSpec, face_radius_m: f64) -> Vec<(RPose,
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rapier3d_f64::parry::query::PointQuery;
 
     fn solid_at(shapes: &[(RPose, SharedShape)], p: RVector) -> bool {
         shapes.iter().any(|(pose, s)| s.contains_point(pose, p))

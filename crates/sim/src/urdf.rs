@@ -104,14 +104,9 @@ impl ArmModel {
         // The path from the tool link up to the root.
         let mut path = Vec::new();
         let mut current = tool_link.to_string();
-        loop {
-            match robot.joints.iter().find(|j| j.child.link == current) {
-                Some(j) => {
-                    path.push(j);
-                    current = j.parent.link.clone();
-                }
-                None => break,
-            }
+        while let Some(j) = robot.joints.iter().find(|j| j.child.link == current) {
+            path.push(j);
+            current = j.parent.link.clone();
             if path.len() > robot.joints.len() {
                 return Err(SimError::UrdfContent {
                     message: "the joint graph has a cycle".into(),

@@ -4,7 +4,7 @@
 
 use ::nalgebra::{UnitQuaternion, Vector2, Vector3};
 use pintwin_core::{Joints, Pose, WorldTruth};
-use rapier3d_f64::math::{Pose as RPose, Vector as RVector};
+use rapier3d_f64::math::{Pose as RPose, Rotation as RRotation, Vector as RVector};
 use rapier3d_f64::prelude::*;
 
 use crate::board::{board_shapes, polygon_face_radius_m};
@@ -117,7 +117,12 @@ fn pin_collider(r: f64, l: f64) -> ColliderBuilder {
             ]
         })
         .collect();
-    ColliderBuilder::convex_hull(&pts).unwrap_or_else(|| ColliderBuilder::cylinder(0.5 * l, r))
+    ColliderBuilder::convex_hull(&pts).unwrap_or_else(|| {
+        // Unreachable for a prism; a cylinder in the same place keeps the pin whole.
+        let y_to_z = RRotation::from_rotation_x(std::f64::consts::FRAC_PI_2);
+        ColliderBuilder::cylinder(0.5 * l, r)
+            .position(RPose::from_parts(RVector::new(0.0, 0.0, -0.5 * l), y_to_z))
+    })
 }
 
 impl TwinWorld {

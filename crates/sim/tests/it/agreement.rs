@@ -4,7 +4,7 @@
 
 use nalgebra::Vector2;
 use pintwin_core::{PinDefects, WorldTruth};
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::common::{guarded_insertion, paper_task, shifted};
@@ -69,6 +69,7 @@ pub(crate) fn physics_inserts(case: &Case, seed: u64) -> bool {
 fn physics_agrees_with_geometry_on_a_random_sample() {
     let task = paper_task();
     let clearance = task.component.clearance_m(&task.board);
+    use rand::SeedableRng;
     let mut rng = ChaCha8Rng::seed_from_u64(2024);
     let n = 16;
     let mut agree = 0;

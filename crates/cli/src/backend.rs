@@ -3,7 +3,7 @@
 
 use anyhow::Context;
 use pintwin_core::{
-    Arm, ForceTorqueSensor, ForceLimit, JointLimits, JointLimitsSpec, Joints, Pose, ToolFk,
+    Arm, ForceLimit, ForceTorqueSensor, JointLimits, JointLimitsSpec, Joints, Pose, ToolFk,
     Watchdog, WorkspaceBox, WorldTruth,
 };
 use pintwin_episode::Scenario;

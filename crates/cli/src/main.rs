@@ -57,6 +57,11 @@ enum Command {
         /// RTDE backend: stream state and log the commands it would send, sending none.
         #[arg(long)]
         dry_run: bool,
+        /// RTDE backend: a data package late by this many controller periods is a stalled
+        /// stream (raise it only against a lock-step virtual controller, whose cycles take as
+        /// long as the twin's physics).
+        #[arg(long, default_value_t = 2.0)]
+        stall_periods: f64,
         /// Seed for every random choice (overrides the scenario's).
         #[arg(long)]
         seed: Option<u64>,
@@ -144,6 +149,7 @@ fn main() -> ExitCode {
             host,
             script_port,
             dry_run,
+            stall_periods,
             seed,
             params,
             json,
@@ -158,6 +164,7 @@ fn main() -> ExitCode {
             record,
             dry_run,
             script_port,
+            stall_periods,
         }),
         Command::ServeRtde {
             file,
@@ -174,7 +181,9 @@ fn main() -> ExitCode {
         }),
         Command::Fk { frame, json, q } => kin::fk(&q, frame, json),
         Command::Ik { json, pose } => kin::ik(&pose, json),
-        Command::PimBench { tasks, seed, json } => pim_bench::pim_bench(tasks, seed, json.as_deref()),
+        Command::PimBench { tasks, seed, json } => {
+            pim_bench::pim_bench(tasks, seed, json.as_deref())
+        }
     };
     match result {
         Ok(code) => code,

@@ -17,13 +17,20 @@ use crate::backend::{self, Safe};
 pub(crate) fn connect(
     host: &str,
     script_port: u16,
+    stall_periods: f64,
     dry_run: bool,
     scenario: &Scenario,
     kinematics: &UrKinematics,
 ) -> anyhow::Result<Safe<UrRtdeArm>> {
+    if !(stall_periods.is_finite() && stall_periods >= 1.0) {
+        anyhow::bail!("--stall-periods must be at least 1, got {stall_periods}");
+    }
     let addr = backend::rtde_address(host);
     let options = RtdeOptions {
         script_port,
+        stall_timeout_periods: stall_periods,
+        // The watchdog must outlast a stalled-stream verdict.
+        watchdog_min_frequency_hz: (125.0 / (stall_periods + 10.0)).min(10.0),
         mode: if dry_run {
             RunMode::DryRun
         } else {

@@ -7,8 +7,8 @@ use std::process::ExitCode;
 use anyhow::Context;
 use pintwin_core::{Arm, ForceTorqueSensor, NullObserver, Observer};
 use pintwin_episode::{
-    BatchTotals, EpisodeOptions, EpisodeReport, Scenario, derive_seed, run_episode,
-    sample_world, start_joints,
+    BatchTotals, EpisodeOptions, EpisodeReport, Scenario, derive_seed, run_episode, sample_world,
+    start_joints,
 };
 use pintwin_kinematics::UrKinematics;
 use pintwin_pim::Proposer;
@@ -29,6 +29,7 @@ pub(crate) struct RunArgs {
     pub(crate) record: Option<PathBuf>,
     pub(crate) dry_run: bool,
     pub(crate) script_port: u16,
+    pub(crate) stall_periods: f64,
 }
 
 #[derive(Serialize)]
@@ -95,6 +96,7 @@ pub(crate) fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
                 let mut arm = crate::rtde::connect(
                     host,
                     args.script_port,
+                    args.stall_periods,
                     args.dry_run,
                     &scenario,
                     &kinematics,
@@ -190,8 +192,15 @@ fn print_summary(scenario: &Scenario, site: usize, sites: usize, r: &EpisodeRepo
         out,
         "  {}: {} ({} attempts, t_insert {:.2} s, {} collisions, peak {:.2} N, above 5 N {:.3} s, \
          {} damaged pins, {:.1} s covered)",
-        r.outcome, r.reason, r.attempts, r.t_insert_s, r.collisions, r.peak_force_n,
-        r.time_above_5n_s, damaged, r.duration_s
+        r.outcome,
+        r.reason,
+        r.attempts,
+        r.t_insert_s,
+        r.collisions,
+        r.peak_force_n,
+        r.time_above_5n_s,
+        damaged,
+        r.duration_s
     );
 }
 

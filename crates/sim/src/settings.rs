@@ -25,6 +25,12 @@ pub struct PhysicsSettings {
     pub pin_damping_time_s: f64,
     /// Whether continuous collision detection runs on the pins.
     pub ccd: bool,
+    /// Axial stiffness of the gripper's hold on the socket (N/m): the fingers and pads give
+    /// along the tool axis, so a contact force builds over a travel, as on the real cell,
+    /// instead of jumping to the arm's servo stiffness.
+    pub mount_stiffness_n_per_m: f64,
+    /// Damping ratio of the socket on its axial mount.
+    pub mount_damping_ratio: f64,
 }
 
 impl Default for PhysicsSettings {
@@ -39,6 +45,8 @@ impl Default for PhysicsSettings {
             joint_damping: 2.0e3,
             pin_damping_time_s: 0.0002,
             ccd: false,
+            mount_stiffness_n_per_m: 20_000.0,
+            mount_damping_ratio: 1.0,
         }
     }
 }

@@ -215,30 +215,58 @@ impl TwinWorld {
                 })?;
         }
 
-        // The socket body on the tool frame.
+        // The socket body on the tool frame, held by the gripper on an axial spring (a
+        // prismatic multibody link along the tool's Z).
         let last_from_tool = arm.last_from_tool;
         let [bx, by, bz] = component.body_size_m;
         let pin_r = 0.5 * component.pin_diameter_m;
         let pin_l = component.pin_length_m;
         let pin_mass = PIN_DENSITY_KG_M3 * std::f64::consts::PI * pin_r * pin_r * pin_l;
         let body_mass = (component.mass_kg - pin_mass * component.pin_count() as f64).max(1e-4);
+        let world_from_tool_0 =
+            pose_from_rapier(world.bodies[tool_body].position()) * last_from_tool;
+        let socket_mprops = MassProperties::new(
+            RVector::new(0.0, 0.0, 0.5 * bz),
+            body_mass,
+            RVector::new(
+                body_mass * (by * by + bz * bz) / 12.0,
+                body_mass * (bx * bx + bz * bz) / 12.0,
+                body_mass * (bx * bx + by * by) / 12.0,
+            ),
+        );
+        let socket_body = world.bodies.insert(
+            RigidBodyBuilder::dynamic()
+                .pose(pose_to_rapier(&world_from_tool_0))
+                .additional_mass_properties(socket_mprops)
+                .gravity_scale(0.0),
+        );
         let socket = ColliderBuilder::cuboid(0.5 * bx, 0.5 * by, 0.5 * bz)
-            .position(pose_to_rapier(
-                &(last_from_tool * Pose::translation(0.0, 0.0, 0.5 * bz)),
-            ))
-            .mass(body_mass)
+            .position(pose_to_rapier(&Pose::translation(0.0, 0.0, 0.5 * bz)))
+            .density(0.0)
             .friction(settings.friction)
             .collision_groups(tool_groups)
             .user_data(TAG_TOOL)
             .build();
         world
             .colliders
-            .insert_with_parent(socket, tool_body, &mut world.bodies);
+            .insert_with_parent(socket, socket_body, &mut world.bodies);
+        let x_to_z = Pose::from_parts(
+            ::nalgebra::Translation3::identity(),
+            rotation_x_to(&Vector3::z()),
+        );
+        let mount = GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
+            .local_frame1(pose_to_rapier(&(last_from_tool * x_to_z)))
+            .local_frame2(pose_to_rapier(&x_to_z))
+            .build();
+        world
+            .multibody_joints
+            .insert(tool_body, socket_body, mount, true)
+            .ok_or_else(|| SimError::UrdfContent {
+                message: "the socket mount closes a loop".into(),
+            })?;
 
         // The pins: each a body on a spherical joint at its root with an implicit angular
         // spring k L^2 about X and Y (and twist), rest shape from the defects.
-        let world_from_tool_0 =
-            pose_from_rapier(world.bodies[tool_body].position()) * last_from_tool;
         let k_theta = component.pin_bending_stiffness_n_per_m * pin_l * pin_l;
         let mut pins = Vec::new();
         for (i, root) in component.pin_positions_in_tool().iter().enumerate() {
@@ -282,12 +310,12 @@ impl TwinWorld {
                 .colliders
                 .insert_with_parent(c, body, &mut world.bodies);
             let j = GenericJointBuilder::new(JointAxesMask::LOCKED_SPHERICAL_AXES)
-                .local_frame1(pose_to_rapier(&(last_from_tool * tool_from_pin)))
+                .local_frame1(pose_to_rapier(&tool_from_pin))
                 .local_frame2(RPose::IDENTITY)
                 .build();
             world
                 .multibody_joints
-                .insert(tool_body, body, j, true)
+                .insert(socket_body, body, j, true)
                 .ok_or_else(|| SimError::UrdfContent {
                     message: "a pin joint closes a loop".into(),
                 })?;
@@ -332,6 +360,8 @@ impl TwinWorld {
         for pin in &mut pins {
             pin.link_id = link_id(pin.body, &world).map_or(0, |l| l.id);
         }
+        let socket_link = link_id(socket_body, &world).map_or(0, |l| l.id);
+        let socket_mass_kg = body_mass + pin_mass * component.pin_count() as f64;
         let n_pins = pins.len();
         let mut twin = Self {
             world,
@@ -345,13 +375,19 @@ impl TwinWorld {
             settings,
             pin_loads_n: vec![None; n_pins],
         };
-        twin.settle_topology(q_rad, k_theta);
+        twin.settle_topology(q_rad, k_theta, socket_link, socket_mass_kg);
         Ok(twin)
     }
 
     /// Gives the multibody its degrees of freedom, sets the joints to `q_rad`, and installs the
     /// pin springs and damping.
-    fn settle_topology(&mut self, q_rad: &Joints, k_theta: f64) {
+    fn settle_topology(
+        &mut self,
+        q_rad: &Joints,
+        k_theta: f64,
+        socket_link: usize,
+        socket_mass_kg: f64,
+    ) {
         let dt = self.world.integration_parameters.dt;
         self.world.integration_parameters.dt = 0.0;
         self.world.step();
@@ -388,6 +424,12 @@ impl TwinWorld {
                 mb.damping_mut()[offsets[*id] + a] = damping;
             }
         }
+        let k_mount = self.settings.mount_stiffness_n_per_m;
+        if let Some(link) = mb.link_mut(socket_link) {
+            link.joint.set_spring(0, k_mount, 0.0);
+        }
+        mb.damping_mut()[offsets[socket_link]] =
+            2.0 * self.settings.mount_damping_ratio * (k_mount * socket_mass_kg).sqrt();
         mb.forward_kinematics(&self.world.bodies, true);
         mb.update_rigid_bodies(&mut self.world.bodies, true);
         for (k, id) in links.iter().enumerate() {

@@ -2,6 +2,9 @@
 //! `.rrd` file. Target: well under the simulator's 45 to 130 us step, i.e. below 10 us per
 //! tick pair (> 100k tick pairs per second).
 
+// criterion_group! generates an undocumented pub fn.
+#![allow(missing_docs)]
+
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};

@@ -55,6 +55,9 @@ fn main() -> Result<(), VizError> {
         observer.observe(&e);
     }
     observer.finish()?;
-    println!("training: 30 iterations x 12 rollouts -> {}", training.display());
+    println!(
+        "training: 30 iterations x 12 rollouts -> {}",
+        training.display()
+    );
     Ok(())
 }

@@ -3,8 +3,8 @@
 
 use rerun::RecordingStream;
 use rerun::blueprint::{
-    Blueprint, BlueprintActivation, Horizontal, Spatial2DView, Spatial3DView, Tabs,
-    TextLogView, TimeSeriesView, Vertical,
+    Blueprint, BlueprintActivation, Horizontal, Spatial2DView, Spatial3DView, Tabs, TextLogView,
+    TimeSeriesView, Vertical,
 };
 
 use crate::VizError;

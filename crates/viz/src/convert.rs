@@ -25,7 +25,11 @@ pub(crate) fn path_part(name: &str) -> String {
             }
         })
         .collect();
-    if part.is_empty() { "_".to_owned() } else { part }
+    if part.is_empty() {
+        "_".to_owned()
+    } else {
+        part
+    }
 }
 
 #[cfg(test)]

@@ -13,6 +13,14 @@ pub enum VizError {
         #[from]
         source: rerun::RecordingStreamError,
     },
+    /// rerun refused the application id.
+    #[error("application id `{id}`: {message}")]
+    ApplicationId {
+        /// The id asked for.
+        id: String,
+        /// rerun's message.
+        message: String,
+    },
     /// Data could not be serialised into rerun's columns.
     #[error("rerun serialisation for `{entity}`: {message}")]
     Serialize {

@@ -73,7 +73,7 @@ impl RrdObserver {
             .collect();
         let paths = Paths::new(&options.prefix, &names);
         let batch = options.batch_ticks.max(1);
-        let mut observer = Self {
+        let observer = Self {
             arm: ArmBuffer::new(drawn_links.len(), batch),
             wrench: WrenchBuffer::new(batch),
             poses: Vec::with_capacity(robot.links.len()),
@@ -173,14 +173,12 @@ impl RrdObserver {
         let names = ["Fx", "Fy", "Fz", "|F|"];
         self.rec.log_static(
             self.paths.force.as_str(),
-            &rerun::SeriesLines::new()
-                .with_names(names)
-                .with_colors([
-                    [220, 60, 60, 255],
-                    [60, 180, 60, 255],
-                    [60, 100, 230, 255],
-                    [30, 30, 30, 255],
-                ]),
+            &rerun::SeriesLines::new().with_names(names).with_colors([
+                [220, 60, 60, 255],
+                [60, 180, 60, 255],
+                [60, 100, 230, 255],
+                [30, 30, 30, 255],
+            ]),
         )?;
         self.rec.log_static(
             self.paths.threshold.as_str(),
@@ -282,7 +280,7 @@ impl RrdObserver {
                 self.rec.log(
                     self.paths.goal(*attempt, name),
                     &rerun::Points3D::new([[p.x as f32, p.y as f32, p.z as f32]])
-                        .with_radii([0.0006])
+                        .with_radii([0.00015_f32])
                         .with_colors([color])
                         .with_labels([format!("{name} #{attempt}")]),
                 )?;
@@ -335,13 +333,13 @@ impl RrdObserver {
                 self.rec.log(
                     self.paths.at("pim/belief"),
                     &rerun::Points2D::new(samples_xy_m.iter().map(mm))
-                        .with_radii([0.002])
+                        .with_radii([0.002_f32])
                         .with_colors([[90, 120, 230, 160]]),
                 )?;
                 self.rec.log(
                     self.paths.proposal(*attempt),
                     &rerun::Points2D::new([mm(proposal_xy_m)])
-                        .with_radii([0.006])
+                        .with_radii([0.006_f32])
                         .with_colors([[230, 60, 200, 255]])
                         .with_labels([format!("#{attempt} p={success_probability:.2}")]),
                 )?;
@@ -417,10 +415,15 @@ fn goal_style(kind: GoalKind) -> (&'static str, [u8; 4]) {
 }
 
 fn builder(options: &RrdOptions) -> Result<RecordingStreamBuilder, VizError> {
-    let mut builder =
-        RecordingStreamBuilder::new(options.application_id.as_str()).send_properties(true);
+    let id = rerun::ApplicationId::try_new(options.application_id.clone()).map_err(|e| {
+        VizError::ApplicationId {
+            id: options.application_id.clone(),
+            message: e.to_string(),
+        }
+    })?;
+    let mut builder = RecordingStreamBuilder::new(id).send_properties(true);
     if let Some(name) = &options.recording_name {
-        builder = builder.recording_name(name.as_str());
+        builder = builder.recording_name(name.clone());
     }
     Ok(builder)
 }

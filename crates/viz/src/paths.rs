@@ -79,7 +79,10 @@ mod tests {
     fn prefix_is_joined_once() {
         let p = Paths::new("/best_rollout/", &["upper_arm_link"]);
         assert_eq!(p.moving_links, ["best_rollout/world/robot/upper_arm_link"]);
-        assert_eq!(p.goal(3, "insertion"), "best_rollout/world/goals/attempt_3/insertion");
+        assert_eq!(
+            p.goal(3, "insertion"),
+            "best_rollout/world/goals/attempt_3/insertion"
+        );
         assert_eq!(p.origin("world"), "/best_rollout/world");
         let q = Paths::new("", &[]);
         assert_eq!(q.force, "plots/wrench/force");

@@ -140,11 +140,12 @@ impl RobotModel {
         for joint in path {
             let axis = match joint.joint_type {
                 urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
-                    let axis = Unit::try_new(Vector3::from(*joint.axis.xyz), 1e-12).ok_or_else(
-                        || VizError::Urdf {
-                            message: format!("joint `{}` has a zero axis", joint.name),
-                        },
-                    )?;
+                    let axis =
+                        Unit::try_new(Vector3::from(*joint.axis.xyz), 1e-12).ok_or_else(|| {
+                            VizError::Urdf {
+                                message: format!("joint `{}` has a zero axis", joint.name),
+                            }
+                        })?;
                     moving += 1;
                     if moving > 6 {
                         return Err(VizError::Urdf {
@@ -264,7 +265,11 @@ impl RobotModel {
                 capsules.iter().map(|(_, _, l)| *l as f32),
                 capsules.iter().map(|(_, r, _)| *r as f32),
             )
-            .with_translations(capsules.iter().map(|(p, _, _)| f32x3(&p.translation.vector)))
+            .with_translations(
+                capsules
+                    .iter()
+                    .map(|(p, _, _)| f32x3(&p.translation.vector)),
+            )
             .with_quaternions(capsules.iter().map(|(p, _, _)| quat_xyzw(&p.rotation)))
             .with_fill_mode(rerun::FillMode::Solid)
             .with_colors([GREY]);
@@ -275,7 +280,11 @@ impl RobotModel {
                 cylinders.iter().map(|(_, _, l)| *l as f32),
                 cylinders.iter().map(|(_, r, _)| *r as f32),
             )
-            .with_centers(cylinders.iter().map(|(p, _, _)| f32x3(&p.translation.vector)))
+            .with_centers(
+                cylinders
+                    .iter()
+                    .map(|(p, _, _)| f32x3(&p.translation.vector)),
+            )
             .with_quaternions(cylinders.iter().map(|(p, _, _)| quat_xyzw(&p.rotation)))
             .with_fill_mode(rerun::FillMode::Solid)
             .with_colors([BLUE]);
@@ -308,7 +317,10 @@ mod tests {
                 (tool.translation.vector - expected.translation.vector).norm() < 1e-12,
                 "q {q:?}"
             );
-            assert!(tool.rotation.angle_to(&expected.rotation) < 1e-12, "q {q:?}");
+            assert!(
+                tool.rotation.angle_to(&expected.rotation) < 1e-12,
+                "q {q:?}"
+            );
         }
         assert_eq!(model.links.first().unwrap().name, ur10.root_link());
         assert_eq!(model.links.last().unwrap().name, TOOL_LINK);

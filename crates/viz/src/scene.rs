@@ -117,7 +117,10 @@ pub(crate) fn log_scene(
     let holes = board.hole_positions_in_board();
     let hole_r = 0.5 * board.hole_diameter_m;
 
-    rec.log(paths.at("world/board"), &transform(&task.world_from_board()))?;
+    rec.log(
+        paths.at("world/board"),
+        &transform(&task.world_from_board()),
+    )?;
     rec.log(
         paths.at("world/board/plate"),
         &rerun::Boxes3D::from_centers_and_sizes(
@@ -140,7 +143,7 @@ pub(crate) fn log_scene(
     rec.log(
         paths.at("world/board/holes"),
         &rerun::LineStrips3D::new(rims)
-            .with_radii([0.00005])
+            .with_radii([0.00005_f32])
             .with_colors([[230, 230, 230, 255]]),
     )?;
     rec.log(
@@ -150,7 +153,7 @@ pub(crate) fn log_scene(
     rec.log(
         paths.at("world/board_perceived/holes"),
         &rerun::LineStrips3D::new(holes.iter().map(|h| circle([h.x, h.y], hole_r, 2e-5)))
-            .with_radii([0.00003])
+            .with_radii([0.00003_f32])
             .with_colors([[250, 150, 40, 255]]),
     )?;
 
@@ -208,7 +211,7 @@ pub(crate) fn log_scene(
         rec.log(
             paths.at("pim/feasible/region"),
             &rerun::Points2D::new(grid.iter().map(|u| mm(*u)))
-                .with_radii([0.0015])
+                .with_radii([0.0015_f32])
                 .with_colors([[60, 200, 90, 255]]),
         )?;
         rec.log(
@@ -219,13 +222,13 @@ pub(crate) fn log_scene(
                     .iter()
                     .map(|t| circle_2d_mm(*t, region.clearance_m)),
             )
-            .with_radii([0.0008])
+            .with_radii([0.0008_f32])
             .with_colors([[60, 160, 90, 255]]),
         )?;
         rec.log(
             paths.at("pim/truth"),
             &rerun::Points2D::new([mm(region.board_offset_m)])
-                .with_radii([0.006])
+                .with_radii([0.006_f32])
                 .with_colors([[40, 220, 40, 255]])
                 .with_labels(["true board offset"]),
         )?;
@@ -261,7 +264,10 @@ mod tests {
         let grid = region.sample_grid(41);
         // The area ratio of a disc in its square is pi / 4.
         let ratio = grid.len() as f64 / (41.0 * 41.0);
-        assert!((ratio - std::f64::consts::FRAC_PI_4).abs() < 0.03, "{ratio}");
+        assert!(
+            (ratio - std::f64::consts::FRAC_PI_4).abs() < 0.03,
+            "{ratio}"
+        );
     }
 
     #[test]
@@ -275,7 +281,9 @@ mod tests {
         assert!(region.contains(Vector2::new(-0.000125, 0.0)));
         assert!(!region.contains(Vector2::zeros()));
         assert!(!region.contains(Vector2::new(0.0001, 0.0)));
-        let straight = FeasibleRegion::new(&t, &PinDefects::none(8)).sample_grid(41).len();
+        let straight = FeasibleRegion::new(&t, &PinDefects::none(8))
+            .sample_grid(41)
+            .len();
         let bent = region.sample_grid(41).len();
         assert!(bent > 0 && bent < straight / 2, "{bent} vs {straight}");
     }

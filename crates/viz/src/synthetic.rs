@@ -83,7 +83,10 @@ pub fn episode_events(shape: &EpisodeShape) -> Vec<Event> {
     };
     for tick in 0..shape.ticks {
         let time_s = tick as f64 * shape.dt_s;
-        let attempt = u32::try_from(tick / per_attempt).unwrap_or(u32::MAX).min(attempts - 1) + 1;
+        let attempt = u32::try_from(tick / per_attempt)
+            .unwrap_or(u32::MAX)
+            .min(attempts - 1)
+            + 1;
         let phase = tick % per_attempt;
         let last = attempt == attempts;
         let goal = task.perceived_pose * Translation3::new(0.0001 * f64::from(attempt), 0.0, 0.0);
@@ -143,7 +146,11 @@ pub fn episode_events(shape: &EpisodeShape) -> Vec<Event> {
             }),
         });
         let contact = phase > 2 * per_attempt / 3;
-        let fz = if contact { 2.0 + 0.01 * phase as f64 } else { 0.1 };
+        let fz = if contact {
+            2.0 + 0.01 * phase as f64
+        } else {
+            0.1
+        };
         events.push(Event::Wrench {
             tick,
             time_s,
@@ -223,7 +230,10 @@ pub fn training_events(iterations: u32, rollouts: usize) -> Vec<Event> {
                 .map(|r| {
                     vec![
                         ("success".to_owned(), if r % 2 == 0 { 1.0 } else { 0.0 }),
-                        ("insertion time s".to_owned(), 4.0 - 0.2 * it + 0.05 * r as f64),
+                        (
+                            "insertion time s".to_owned(),
+                            4.0 - 0.2 * it + 0.05 * r as f64,
+                        ),
                     ]
                 })
                 .collect();

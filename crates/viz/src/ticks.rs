@@ -26,12 +26,7 @@ impl PoseColumn {
         self.rotations.clear();
     }
 
-    fn send(
-        &self,
-        rec: &RecordingStream,
-        path: &str,
-        times: &TimeColumns,
-    ) -> Result<(), VizError> {
+    fn send(&self, rec: &RecordingStream, path: &str, times: &TimeColumns) -> Result<(), VizError> {
         let columns = rerun::Transform3D::new()
             .with_many_translation(self.translations.iter().copied())
             .with_many_quaternion(self.rotations.iter().copied())
@@ -116,11 +111,6 @@ impl ArmBuffer {
         self.times.len()
     }
 
-    /// Segments of the tool path sent so far.
-    pub(crate) fn segments_sent(&self) -> usize {
-        self.segments_sent
-    }
-
     /// Adds one row: `link_poses[i]` goes to drawn link `drawn[i]`.
     pub(crate) fn push(
         &mut self,
@@ -135,13 +125,14 @@ impl ArmBuffer {
             column.push(&all_link_poses[i]);
         }
         self.socket.push(world_from_tool);
-        self.segment.push(f32x3(&world_from_tool.translation.vector));
+        self.segment
+            .push(f32x3(&world_from_tool.translation.vector));
         self.last_time = Some((time_s, tick));
     }
 
     /// Sends the buffered rows and the current path segment, then clears the buffer.
     pub(crate) fn flush(&mut self, rec: &RecordingStream, paths: &Paths) -> Result<(), VizError> {
-        if self.times.len() == 0 {
+        if self.times.ticks.is_empty() {
             return Ok(());
         }
         for (column, path) in self.links.iter().zip(&paths.moving_links) {
@@ -154,7 +145,7 @@ impl ArmBuffer {
             rec.log(
                 path,
                 &rerun::LineStrips3D::new([self.segment.iter().copied()])
-                    .with_radii([0.0004])
+                    .with_radii([0.0001_f32])
                     .with_colors([[240, 200, 40, 255]]),
             )?;
             self.segments_sent += 1;

@@ -19,14 +19,14 @@ const LINKS: [&str; 7] = [
 ];
 
 fn record(events: &[Event], options: RrdOptions) -> (tempfile::TempDir, std::path::PathBuf) {
-    let dir = tempfile::tempdir().unwrap();
+    let dir = tempfile::tempdir().expect("temp dir");
     let path = dir.path().join("episode.rrd");
-    let mut observer = RrdObserver::save(&path, options).unwrap();
+    let mut observer = RrdObserver::save(&path, options).expect("recording opens");
     assert!(observer.wants_ticks());
     for e in events {
         observer.observe(e);
     }
-    observer.finish().unwrap();
+    observer.finish().expect("recording flushes");
     (dir, path)
 }
 
@@ -122,7 +122,8 @@ fn check_episode(summary: &RecordingSummary, prefix: &str, x: &Expected, batch: 
     for segment in summary.entities_under(&segments) {
         assert_eq!(summary.temporal(segment), 1, "{segment}");
     }
-    let goals: Vec<&str> = summary.entities_under(&at("world/goals/")).collect();
+    let goal_root = at("world/goals/");
+    let goals: Vec<&str> = summary.entities_under(&goal_root).collect();
     assert_eq!(goals.len(), x.goals.len(), "{goals:?}");
     for (goal, n) in &x.goals {
         assert_eq!(summary.temporal(&at(goal)), *n, "{goal}");
@@ -146,7 +147,10 @@ fn check_episode(summary: &RecordingSummary, prefix: &str, x: &Expected, batch: 
         );
     }
     assert_eq!(summary.temporal(&at("logs/attempts")), x.attempts);
-    assert_eq!(summary.temporal(&at("plots/attempts/peak_force_n")), x.attempts);
+    assert_eq!(
+        summary.temporal(&at("plots/attempts/peak_force_n")),
+        x.attempts
+    );
     assert_eq!(summary.temporal(&at("logs/messages")), x.logs);
 }
 
@@ -161,7 +165,11 @@ fn an_episode_records_every_entity_with_its_rows() {
     let (_dir, path) = record(&events, options);
     let summary = summarize(&path).unwrap();
     check_episode(&summary, "", &x, batch);
-    assert!(summary.timelines.contains(SIM_TIME), "{:?}", summary.timelines);
+    assert!(
+        summary.timelines.contains(SIM_TIME),
+        "{:?}",
+        summary.timelines
+    );
     assert!(summary.timelines.contains(TICK), "{:?}", summary.timelines);
     // One goal point per attempt and kind.
     for attempt in 1..=3 {

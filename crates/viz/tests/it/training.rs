@@ -30,8 +30,16 @@ fn a_training_run_records_rewards_metrics_and_parameters() {
     assert_eq!(summary.temporal("train/reward/best"), per_iteration);
     for (name, _) in &metrics[0] {
         let base = format!("train/metrics/{}", name.replace(['.', ' '], "_"));
-        assert_eq!(summary.temporal(&format!("{base}/rollouts")), all_rollouts, "{base}");
-        assert_eq!(summary.temporal(&format!("{base}/mean")), per_iteration, "{base}");
+        assert_eq!(
+            summary.temporal(&format!("{base}/rollouts")),
+            all_rollouts,
+            "{base}"
+        );
+        assert_eq!(
+            summary.temporal(&format!("{base}/mean")),
+            per_iteration,
+            "{base}"
+        );
     }
     for name in names {
         let path = format!("train/params/{}", name.replace('.', "_"));

@@ -23,7 +23,12 @@ fn small_pim_file(dir: &Path, iterations: usize) -> std::path::PathBuf {
 }
 
 fn train(file: &Path, out: &Path, extra: &[&str]) {
-    let mut args = vec!["train", file.to_str().unwrap(), "--out", out.to_str().unwrap()];
+    let mut args = vec![
+        "train",
+        file.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
     args.extend_from_slice(extra);
     let o = pintwin(&args);
     assert!(
@@ -63,7 +68,12 @@ fn a_killed_run_resumes_to_the_same_parameters() {
 
     let killed = dir.path().join("killed");
     let mut child = Command::new(env!("CARGO_BIN_EXE_pintwin"))
-        .args(["train", file.to_str().unwrap(), "--out", killed.to_str().unwrap()])
+        .args([
+            "train",
+            file.to_str().unwrap(),
+            "--out",
+            killed.to_str().unwrap(),
+        ])
         .args(["--threads", "2"])
         .current_dir(root())
         .stdout(Stdio::null())
@@ -86,14 +96,22 @@ fn a_killed_run_resumes_to_the_same_parameters() {
     let cp: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&checkpoint).unwrap()).unwrap();
     let done = cp["history"].as_array().unwrap().len();
-    assert!(done >= 1 && done < iterations, "{done} iterations checkpointed");
+    assert!(
+        done >= 1 && done < iterations,
+        "{done} iterations checkpointed"
+    );
 
     train(&file, &killed, &["--threads", "1", "--resume"]);
     assert_eq!(
         std::fs::read(whole.join("params.toml")).unwrap(),
         std::fs::read(killed.join("params.toml")).unwrap()
     );
-    let rows = |d: &Path| std::fs::read_to_string(d.join("curve.csv")).unwrap().lines().count();
+    let rows = |d: &Path| {
+        std::fs::read_to_string(d.join("curve.csv"))
+            .unwrap()
+            .lines()
+            .count()
+    };
     assert_eq!(rows(&whole), rows(&killed));
 }
 
@@ -106,8 +124,16 @@ fn a_bad_training_file_names_file_and_key() {
         "[train]\nphase = \"pim\"\niterations = 2\npopulation = 4\nelite = 2\npopulaton = 3\n",
     )
     .unwrap();
-    let o = pintwin(&["train", path.to_str().unwrap(), "--out", dir.path().join("o").to_str().unwrap()]);
+    let o = pintwin(&[
+        "train",
+        path.to_str().unwrap(),
+        "--out",
+        dir.path().join("o").to_str().unwrap(),
+    ]);
     assert!(!o.status.success());
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("bad.toml") && err.contains("populaton"), "{err}");
+    assert!(
+        err.contains("bad.toml") && err.contains("populaton"),
+        "{err}"
+    );
 }

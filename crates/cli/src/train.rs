@@ -8,7 +8,8 @@ use std::process::ExitCode;
 use anyhow::Context;
 use indicatif::{ProgressBar, ProgressStyle};
 use pintwin_core::{Joints, WorldTruth};
-use pintwin_episode::{SECONDS_PER_PIN_CHECK, Scenario};
+use pintwin_episode::Scenario;
+use pintwin_episode::report::SECONDS_PER_PIN_CHECK;
 use pintwin_kinematics::UrKinematics;
 use pintwin_slm::{Progress, SECONDS_PER_QP_STEP, TrainConfig, TrainOptions};
 

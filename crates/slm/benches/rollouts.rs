@@ -4,6 +4,9 @@
 //! Target: a 2-thread speed-up of at least 1.8 on a 2-core machine (rollouts are independent,
 //! so the only loss is the slowest rollout of a batch).
 
+// criterion_group! generates an undocumented pub fn.
+#![allow(missing_docs)]
+
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use pintwin_core::{Joints, WorldTruth};
 use pintwin_episode::{Params, Scenario};
@@ -36,9 +39,7 @@ fn batch<R: RolloutRunner>(c: &mut Criterion, name: &str, runner: &R, n: usize, 
             .build()
             .expect("a thread pool");
         g.bench_function(format!("{threads}_threads"), |b| {
-            b.iter(|| {
-                pool.install(|| jobs.par_iter().map(|j| runner.run(j).reward).sum::<f64>())
-            })
+            b.iter(|| pool.install(|| jobs.par_iter().map(|j| runner.run(j).reward).sum::<f64>()))
         });
     }
     g.finish();
@@ -51,7 +52,8 @@ fn sim(truth: &WorldTruth, s: &Scenario, q0: Joints, seed: u64) -> Result<SimArm
 fn rollouts(c: &mut Criterion) {
     let pim = PimRunner::new(16, 0, 10.0).expect("the PIM task pool");
     batch(c, "pim_rollouts", &pim, 16, 10);
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/nominal.toml");
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/nominal.toml");
     let scenario = Scenario::load(&path).expect("scenarios/nominal.toml");
     let twin = ArmRunner::new(&sim, &scenario, 30.0);
     batch(c, "twin_rollouts", &twin, 4, 10);

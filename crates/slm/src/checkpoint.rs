@@ -78,10 +78,7 @@ impl Checkpoint {
         if cp.version != CHECKPOINT_VERSION {
             return Err(SlmError::Checkpoint {
                 path: path.to_owned(),
-                message: format!(
-                    "version {} is not {CHECKPOINT_VERSION}",
-                    cp.version
-                ),
+                message: format!("version {} is not {CHECKPOINT_VERSION}", cp.version),
             });
         }
         if cp.fingerprint != fingerprint {
@@ -99,7 +96,10 @@ impl Checkpoint {
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so a
 /// killed process leaves the old file or the new one, never half of one.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SlmError> {
-    let mut name = path.file_name().map(|n| n.to_os_string()).unwrap_or_default();
+    let mut name = path
+        .file_name()
+        .map(|n| n.to_os_string())
+        .unwrap_or_default();
     name.push(".tmp");
     let tmp = path.with_file_name(name);
     let io = |p: &Path, source| SlmError::Io {

@@ -146,7 +146,8 @@ pub struct TrainConfig {
     pub tasks: usize,
     /// Fine-tuning: searched width as a fraction of the paper's range.
     pub range_fraction: f64,
-    /// Held-out rollouts per parameter set in the final evaluation (start against learned).
+    /// Held-out rollouts per parameter set in the final evaluation (start against learned);
+    /// 0 skips it.
     pub eval_rollouts: usize,
     /// The parameters the rollouts start from (scenario, then previous files).
     pub base_params: Params,
@@ -182,19 +183,32 @@ impl TrainConfig {
             if (lo..=hi).contains(&v) {
                 Ok(())
             } else {
-                Err(invalid(key, v.to_string(), &format!("must be within [{lo}, {hi}]")))
+                Err(invalid(
+                    key,
+                    v.to_string(),
+                    &format!("must be within [{lo}, {hi}]"),
+                ))
             }
         };
         int_in("iterations", t.iterations, 1, 100_000)?;
         int_in("population", t.population, 2, 1000)?;
         int_in("elite", t.elite, 1, t.population)?;
-        int_in("episodes_per_candidate", t.episodes_per_candidate, 1, 10_000)?;
+        int_in(
+            "episodes_per_candidate",
+            t.episodes_per_candidate,
+            1,
+            10_000,
+        )?;
         int_in("tasks", t.tasks, 1, 100_000)?;
         let real_in = |key: &str, v: f64, lo: f64, hi: f64| {
             if v.is_finite() && v > lo && v <= hi {
                 Ok(())
             } else {
-                Err(invalid(key, v.to_string(), &format!("must be within ({lo}, {hi}]")))
+                Err(invalid(
+                    key,
+                    v.to_string(),
+                    &format!("must be within ({lo}, {hi}]"),
+                ))
             }
         };
         let eval_rollouts = t.eval_rollouts.unwrap_or(if t.phase.on_arm() {
@@ -202,7 +216,7 @@ impl TrainConfig {
         } else {
             t.tasks
         });
-        int_in("eval_rollouts", eval_rollouts, 1, 100_000)?;
+        int_in("eval_rollouts", eval_rollouts, 0, 100_000)?;
         real_in("sigma0", t.sigma0, 0.0, 1.0)?;
         real_in("rollout_budget_s", t.rollout_budget_s, 0.0, 3600.0)?;
         real_in("range_fraction", t.range_fraction, 0.0, 1.0)?;
@@ -278,7 +292,9 @@ impl TrainConfig {
             self.tasks,
             self.space,
             self.base_params,
-            self.scenario.as_ref().map(|s| (&s.world, &s.twin, &s.component, &s.board)),
+            self.scenario
+                .as_ref()
+                .map(|s| (&s.world, &s.twin, &s.component, &s.board)),
         )
     }
 }
@@ -294,9 +310,11 @@ mod tests {
 
     #[test]
     fn unknown_key_names_file_and_key() {
-        let e = parse("[train]\nphase = \"pim\"\niterations = 2\npopulation = 4\nelite = 2\nbogus = 1\n")
-            .unwrap_err()
-            .to_string();
+        let e = parse(
+            "[train]\nphase = \"pim\"\niterations = 2\npopulation = 4\nelite = 2\nbogus = 1\n",
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("x.toml") && e.contains("bogus"), "{e}");
     }
 
@@ -321,7 +339,8 @@ mod tests {
 
     #[test]
     fn pim_phase_learns_four_integers() {
-        let c = parse("[train]\nphase = \"pim\"\niterations = 2\npopulation = 4\nelite = 2\n").unwrap();
+        let c =
+            parse("[train]\nphase = \"pim\"\niterations = 2\npopulation = 4\nelite = 2\n").unwrap();
         assert_eq!(c.space.len(), 4);
         assert!(c.space.dims.iter().all(|d| d.integer));
         assert_eq!(Phase::Finetune.keys().len(), 11);

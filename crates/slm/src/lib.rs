@@ -9,7 +9,7 @@ mod rollout;
 mod space;
 mod trainer;
 
-pub use checkpoint::{Checkpoint, IterationRecord, RolloutRow, write_atomic};
+pub use checkpoint::{CHECKPOINT_VERSION, Checkpoint, IterationRecord, RolloutRow, write_atomic};
 pub use config::{Phase, TrainConfig};
 pub use error::SlmError;
 pub use plot::{learning_curve, reward_range};

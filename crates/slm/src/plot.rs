@@ -51,22 +51,34 @@ fn draw(path: &Path, outcome: &TrainOutcome) -> Result<(), Box<dyn std::error::E
         let f = f64::from(k) / 10.0;
         let y = lo + f * (hi - lo);
         let x = x_range.start + f * (x_range.end - x_range.start);
-        chart.draw_series(LineSeries::new([(x_range.start, y), (x_range.end, y)], grid))?;
+        chart.draw_series(LineSeries::new(
+            [(x_range.start, y), (x_range.end, y)],
+            grid,
+        ))?;
         chart.draw_series(LineSeries::new([(x, lo), (x, hi)], grid))?;
     }
     let dots = outcome.history.iter().enumerate().flat_map(|(i, h)| {
-        h.rollouts
-            .iter()
-            .map(move |r| Circle::new((i as f64 + 1.0, r.metrics.reward), 2, RGBColor(150, 150, 150).filled()))
+        h.rollouts.iter().map(move |r| {
+            Circle::new(
+                (i as f64 + 1.0, r.metrics.reward),
+                2,
+                RGBColor(150, 150, 150).filled(),
+            )
+        })
     });
     chart.draw_series(dots)?;
     let mean = outcome.history.iter().enumerate().map(|(i, h)| {
-        let m = h.rollouts.iter().map(|r| r.metrics.reward).sum::<f64>() / h.rollouts.len().max(1) as f64;
+        let m = h.rollouts.iter().map(|r| r.metrics.reward).sum::<f64>()
+            / h.rollouts.len().max(1) as f64;
         (i as f64 + 1.0, m)
     });
     chart.draw_series(LineSeries::new(mean, BLUE.stroke_width(2)))?;
     let best = outcome.history.iter().enumerate().map(|(i, h)| {
-        let b = h.fitness.iter().map(|f| -f).fold(f64::NEG_INFINITY, f64::max);
+        let b = h
+            .fitness
+            .iter()
+            .map(|f| -f)
+            .fold(f64::NEG_INFINITY, f64::max);
         (i as f64 + 1.0, b)
     });
     chart.draw_series(LineSeries::new(best, GREEN.stroke_width(2)))?;

@@ -5,13 +5,16 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use pintwin_episode::SECONDS_PER_PIN_CHECK;
+use pintwin_episode::report::SECONDS_PER_PIN_CHECK;
 
 use crate::checkpoint::write_atomic;
 use crate::{RolloutMetrics, SECONDS_PER_QP_STEP, SlmError, TrainConfig, TrainOutcome};
 
-/// The metrics correlated with the parameters, with how to read them from a rollout.
-const METRICS: [(&str, fn(&RolloutMetrics) -> f64); 7] = [
+/// How to read one metric from a rollout.
+type Metric = fn(&RolloutMetrics) -> f64;
+
+/// The metrics correlated with the parameters.
+const METRICS: [(&str, Metric); 7] = [
     ("reward", |m| m.reward),
     ("success", |m| f64::from(u8::from(m.success))),
     ("attempts", |m| f64::from(m.attempts)),
@@ -22,15 +25,28 @@ const METRICS: [(&str, fn(&RolloutMetrics) -> f64); 7] = [
 ];
 
 /// Writes every result file of `outcome` into `dir`.
-pub fn write_outputs(dir: &Path, config: &TrainConfig, outcome: &TrainOutcome) -> Result<(), SlmError> {
-    write_atomic(&dir.join("params.toml"), outcome.params.to_toml().as_bytes())?;
+pub fn write_outputs(
+    dir: &Path,
+    config: &TrainConfig,
+    outcome: &TrainOutcome,
+) -> Result<(), SlmError> {
+    write_atomic(
+        &dir.join("params.toml"),
+        outcome.params.to_toml().as_bytes(),
+    )?;
     write_atomic(
         &dir.join("learned.toml"),
         config.space.learned_toml(&outcome.params).as_bytes(),
     )?;
-    write_atomic(&dir.join("curve.csv"), curve_csv(config, outcome).as_bytes())?;
+    write_atomic(
+        &dir.join("curve.csv"),
+        curve_csv(config, outcome).as_bytes(),
+    )?;
     crate::plot::learning_curve(&dir.join("curve.png"), outcome)?;
-    write_atomic(&dir.join("report.md"), report_md(config, outcome).as_bytes())?;
+    write_atomic(
+        &dir.join("report.md"),
+        report_md(config, outcome).as_bytes(),
+    )?;
     Ok(())
 }
 
@@ -159,7 +175,11 @@ fn report_md(config: &TrainConfig, outcome: &TrainOutcome) -> String {
     let _ = writeln!(
         s,
         "| iterations x population x episodes | {} x {} x {} (elite {}, sigma0 {} of each range) |",
-        config.iterations, config.population, config.episodes_per_candidate, config.elite, config.sigma0
+        config.iterations,
+        config.population,
+        config.episodes_per_candidate,
+        config.elite,
+        config.sigma0
     );
     let _ = writeln!(s, "| seed | {} |", config.seed);
     let _ = writeln!(s, "| rollout budget | {} s |", config.rollout_budget_s);
@@ -181,7 +201,10 @@ fn report_md(config: &TrainConfig, outcome: &TrainOutcome) -> String {
         s,
         "| t_comp model | {SECONDS_PER_PIN_CHECK:e} s per pin check; measured here: {} |",
         if checks > 0 && !config.phase.on_arm() {
-            format!("{:.3e} s per check (rollout wall time / checks)", rollout_wall / checks as f64)
+            format!(
+                "{:.3e} s per check (rollout wall time / checks)",
+                rollout_wall / checks as f64
+            )
         } else {
             "-".into()
         }
@@ -196,7 +219,10 @@ fn report_md(config: &TrainConfig, outcome: &TrainOutcome) -> String {
         }
     );
 
-    let _ = writeln!(s, "## Parameters\n\n| parameter | range | start | learned |\n|---|---|---:|---:|");
+    let _ = writeln!(
+        s,
+        "## Parameters\n\n| parameter | range | start | learned |\n|---|---|---:|---:|"
+    );
     let start = config.space.decode(&config.space.start_normalised());
     for ((d, a), b) in config.space.dims.iter().zip(&start).zip(&outcome.values) {
         let _ = writeln!(s, "| {} | [{}, {}] | {} | {} |", d.key, d.min, d.max, a, b);
@@ -237,10 +263,18 @@ fn report_md(config: &TrainConfig, outcome: &TrainOutcome) -> String {
         outcome.history.len()
     );
     for (i, h) in outcome.history.iter().enumerate() {
-        let best = h.fitness.iter().map(|f| -f).fold(f64::NEG_INFINITY, f64::max);
+        let best = h
+            .fitness
+            .iter()
+            .map(|f| -f)
+            .fold(f64::NEG_INFINITY, f64::max);
         let mean = h.rollouts.iter().map(|r| r.metrics.reward).sum::<f64>()
             / h.rollouts.len().max(1) as f64;
-        let failed = h.rollouts.iter().filter(|r| !r.metrics.note.is_empty()).count();
+        let failed = h
+            .rollouts
+            .iter()
+            .filter(|r| !r.metrics.note.is_empty())
+            .count();
         let _ = writeln!(s, "| {} | {best:.3} | {mean:.3} | {failed} |", i + 1);
     }
     let _ = writeln!(

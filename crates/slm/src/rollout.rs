@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use pintwin_core::{Arm, Event, ForceTorqueSensor, Joints, Observer, PlanSummary, WorldTruth};
 use pintwin_episode::{
-    EpisodeOptions, Params, SECONDS_PER_PIN_CHECK, Scenario, run_episode, sample_world,
+    EpisodeOptions, Params, Scenario, report::SECONDS_PER_PIN_CHECK, run_episode, sample_world,
     start_joints,
 };
 use pintwin_kinematics::UrKinematics;
@@ -134,7 +134,10 @@ pub fn guarded(penalty: f64, f: impl FnOnce() -> RolloutMetrics) -> RolloutMetri
         Ok(m) if m.finite() => m,
         Ok(m) => RolloutMetrics::failed(
             "nan",
-            format!("non-finite metrics (outcome {}, reward {})", m.outcome, m.reward),
+            format!(
+                "non-finite metrics (outcome {}, reward {})",
+                m.outcome, m.reward
+            ),
             penalty,
         ),
         Err(payload) => {
@@ -186,9 +189,8 @@ impl PimRunner {
 
     fn run_inner(&self, job: &RolloutJob) -> RolloutMetrics {
         let task = &self.tasks[job.task_index % self.tasks.len()];
-        let failed = |outcome: &str, note: String| {
-            RolloutMetrics::failed(outcome, note, FAILED_PIM_REWARD)
-        };
+        let failed =
+            |outcome: &str, note: String| RolloutMetrics::failed(outcome, note, FAILED_PIM_REWARD);
         let oracle =
             match GeometricOracle::new(&self.geometry, &task.defects, task.board_offset_xy_m) {
                 Ok(o) => o,
@@ -280,7 +282,13 @@ where
 {
     type Arm = A;
     type Error = E;
-    fn build(&self, truth: &WorldTruth, scenario: &Scenario, q0: Joints, seed: u64) -> Result<A, E> {
+    fn build(
+        &self,
+        truth: &WorldTruth,
+        scenario: &Scenario,
+        q0: Joints,
+        seed: u64,
+    ) -> Result<A, E> {
         self(truth, scenario, q0, seed)
     }
 }
@@ -352,7 +360,11 @@ impl<'a, F: ArmFactory> ArmRunner<'a, F> {
         let in_insertion_s: f64 = report.attempt_log.iter().map(|a| a.insertion_time_s).sum();
         let t_insert_s = in_insertion_s + plans.steps as f64 * SECONDS_PER_QP_STEP;
         let fail = if report.success { 0.0 } else { 1.0 };
-        let infeas = if report.infeasible_plans > 0 { 1.0 } else { 0.0 };
+        let infeas = if report.infeasible_plans > 0 {
+            1.0
+        } else {
+            0.0
+        };
         let reward = -t_insert_s.powi(2)
             - 10.0 * f64::from(report.collisions)
             - 0.1 * report.peak_force_n

@@ -55,7 +55,7 @@ pub fn full_key(spec: &ParamSpec) -> String {
 }
 
 /// Reads the table row `spec` from `params`.
-pub fn get(params: &Params, spec: &ParamSpec) -> f64 {
+pub(crate) fn get(params: &Params, spec: &ParamSpec) -> f64 {
     let o = &params.occt.insertion;
     let p = &params.pim;
     match (spec.module, spec.key) {
@@ -75,7 +75,7 @@ pub fn get(params: &Params, spec: &ParamSpec) -> f64 {
 }
 
 /// Writes the table row `spec` into `params` (integers rounded and saturated).
-pub fn set(params: &mut Params, spec: &ParamSpec, v: f64) {
+pub(crate) fn set(params: &mut Params, spec: &ParamSpec, v: f64) {
     let int = |v: f64| v.round().clamp(0.0, f64::from(u32::MAX)) as u32;
     let o = &mut params.occt.insertion;
     let p = &mut params.pim;
@@ -178,7 +178,11 @@ impl ParamSpace {
             .iter()
             .zip(u)
             .map(|(d, &u)| {
-                let u = if u.is_finite() { u.clamp(0.0, 1.0) } else { 0.5 };
+                let u = if u.is_finite() {
+                    u.clamp(0.0, 1.0)
+                } else {
+                    0.5
+                };
                 let v = d.min + u * (d.max - d.min);
                 if d.integer {
                     v.round().clamp(d.min.ceil(), d.max.floor())
@@ -285,7 +289,11 @@ mod tests {
             assert!(d.min >= spec.min && d.max <= spec.max, "{}", d.key);
             assert!(d.start >= d.min && d.start <= d.max, "{}", d.key);
             let w = (spec.max - spec.min) * 0.2;
-            assert!((d.max - d.min - w).abs() < 1e-9 || spec.integer, "{}", d.key);
+            assert!(
+                (d.max - d.min - w).abs() < 1e-9 || spec.integer,
+                "{}",
+                d.key
+            );
         }
         let h = &s.dims[2];
         assert_eq!((h.min, h.start), (0.75, 0.75));

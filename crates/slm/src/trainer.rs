@@ -137,7 +137,11 @@ pub fn train<F: ArmFactory>(
     match (config.phase, &config.scenario) {
         (Phase::Pim, _) => {
             let runner = PimRunner::new(config.tasks, config.seed, config.rollout_budget_s)?;
-            let eval = PimRunner::new(config.eval_rollouts, EVALUATION_SEED, config.rollout_budget_s)?;
+            let eval = PimRunner::new(
+                config.eval_rollouts.max(1),
+                EVALUATION_SEED,
+                config.rollout_budget_s,
+            )?;
             train_with(config, &runner, &eval, options, progress)
         }
         (_, Some(scenario)) => {
@@ -240,7 +244,10 @@ pub fn train_with<R: RolloutRunner, E: RolloutRunner>(
 
     let values = space.decode(es.mean().as_slice());
     let params = space.apply(&config.base_params, &values);
-    let start_params = space.apply(&config.base_params, &space.decode(&space.start_normalised()));
+    let start_params = space.apply(
+        &config.base_params,
+        &space.decode(&space.start_normalised()),
+    );
     let t_eval = Instant::now();
     let evaluation = evaluate(config, eval, &pool, &start_params, &params);
     Ok(TrainOutcome {

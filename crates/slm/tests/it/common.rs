@@ -11,7 +11,7 @@ pub(crate) fn train_dir() -> PathBuf {
 
 /// A config parsed as if it lived in `scenarios/train/`.
 pub(crate) fn config(text: &str) -> TrainConfig {
-    TrainConfig::from_toml_str(&train_dir().join("test.toml"), text).unwrap()
+    TrainConfig::from_toml_str(&train_dir().join("test.toml"), text).expect("a valid training file")
 }
 
 /// Runs `config` with a factory on `threads` threads into `out`.
@@ -27,7 +27,7 @@ pub(crate) fn run<F: pintwin_slm::ArmFactory>(
         out_dir: out.to_owned(),
         resume,
     };
-    pintwin_slm::train(config, factory, &options, &mut |_: &Progress| {}).unwrap()
+    pintwin_slm::train(config, factory, &options, &mut |_: &Progress| {}).expect("a finished run")
 }
 
 /// A factory for phases that never build an arm.

@@ -21,7 +21,10 @@ fn one_and_two_threads_give_identical_runs() {
             .collect()
     };
     assert_eq!(rewards(&a), rewards(&b));
-    assert_eq!(a.evaluation.learned.mean_reward, b.evaluation.learned.mean_reward);
+    assert_eq!(
+        a.evaluation.learned.mean_reward,
+        b.evaluation.learned.mean_reward
+    );
     assert_eq!(a.threads, 1);
     assert_eq!(b.threads, 2);
     // Integers stay integers inside the paper's ranges.
@@ -75,7 +78,12 @@ fn outputs_are_complete() {
     assert_eq!(learned.pim.n_smp, o.params.pim.n_smp);
     let csv = std::fs::read_to_string(out.join("curve.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 3 * 4 * 2);
-    assert!(csv.lines().next().unwrap().starts_with("iteration,candidate,episode,pim.n_smp"));
+    assert!(
+        csv.lines()
+            .next()
+            .unwrap()
+            .starts_with("iteration,candidate,episode,pim.n_smp")
+    );
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(md.contains("| pim.n_elite / pim.n_pop |"), "{md}");
     assert!(std::fs::metadata(out.join("curve.png")).unwrap().len() > 1000);

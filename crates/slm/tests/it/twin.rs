@@ -15,7 +15,7 @@ fn sim(truth: &WorldTruth, s: &Scenario, q0: Joints, seed: u64) -> Result<SimArm
 fn twin_rollouts_are_deterministic_across_threads() {
     let c = config(
         "[train]\nphase = \"occt_sia\"\nscenario = \"../nominal.toml\"\niterations = 1\n\
-         population = 2\nelite = 1\nepisodes_per_candidate = 1\neval_rollouts = 1\n\
+         population = 2\nelite = 1\nepisodes_per_candidate = 1\neval_rollouts = 0\n\
          rollout_budget_s = 20.0\n",
     );
     let dir = tempfile::tempdir().unwrap();
@@ -26,7 +26,13 @@ fn twin_rollouts_are_deterministic_across_threads() {
         o.history
             .iter()
             .flat_map(|h| &h.rollouts)
-            .map(|r| (r.metrics.outcome.clone(), r.metrics.t_insert_s, r.metrics.reward))
+            .map(|r| {
+                (
+                    r.metrics.outcome.clone(),
+                    r.metrics.t_insert_s,
+                    r.metrics.reward,
+                )
+            })
             .collect()
     };
     assert_eq!(m(&a), m(&b));

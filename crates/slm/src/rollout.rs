@@ -22,9 +22,10 @@ pub const PIM_MAX_TRIALS: u32 = 20;
 /// Deterministic compute cost of one OCCT QP step (s): `t_insert` counts
 /// `steps * SECONDS_PER_QP_STEP` for every plan made in the insertion state instead of the
 /// measured plan time, so rewards do not depend on machine load. Calibrated once on the
-/// development machine (2-core VM) with the `rollouts` bench: mean measured plan time divided by
-/// the steps planned; the bench prints the measured value beside this one.
-pub const SECONDS_PER_QP_STEP: f64 = 2.0e-4;
+/// development machine (a loaded 2-core VM, dependencies at opt-level 2): 8.1e-4 s per step,
+/// the measured plan time of 24 OCCT/SIA rollouts divided by their steps; every `report.md`
+/// prints the measured value of its run beside this one.
+pub const SECONDS_PER_QP_STEP: f64 = 8.0e-4;
 
 /// Reward of a rollout that panicked, produced NaN or failed to run, with the insertion reward:
 /// the paper's failure and infeasibility penalties, `-100 - 100`.

@@ -262,12 +262,10 @@ mod tests {
         assert!(region.contains(Vector2::new(0.0001 + 0.00019, 0.0)));
         assert!(!region.contains(Vector2::new(0.0001 + 0.00021, 0.0)));
         let grid = region.sample_grid(41);
-        // The area ratio of a disc in its square is pi / 4.
+        // Grid points in a disc of radius 20 steps: about pi 20^2 of the 41^2.
         let ratio = grid.len() as f64 / (41.0 * 41.0);
-        assert!(
-            (ratio - std::f64::consts::FRAC_PI_4).abs() < 0.03,
-            "{ratio}"
-        );
+        let expected = std::f64::consts::PI * 400.0 / (41.0 * 41.0);
+        assert!((ratio - expected).abs() < 0.01, "{ratio}");
     }
 
     #[test]

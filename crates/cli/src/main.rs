@@ -7,6 +7,7 @@ mod pim_bench;
 mod record;
 mod rtde;
 mod run;
+mod train;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -74,6 +75,9 @@ enum Command {
         /// Write a rerun recording (.rrd) of the run to this file.
         #[arg(long, value_name = "OUT.rrd")]
         record: Option<PathBuf>,
+        /// Stream the run to a running rerun viewer at this URL instead of a file.
+        #[arg(long, value_name = "URL")]
+        connect: Option<String>,
     },
     /// Serve the scenario's twin as a UR controller over RTDE (and its script port).
     ServeRtde {
@@ -92,6 +96,20 @@ enum Command {
         /// run over RTDE reproduces a run on the twin.
         #[arg(long)]
         lock_step: bool,
+    },
+    /// Learn the stack's parameters (the paper's SLM) from a training file.
+    Train {
+        /// Training file (`scenarios/train/*.toml`).
+        file: PathBuf,
+        /// Output folder: checkpoint, params.toml, curve.csv, report.md.
+        #[arg(long)]
+        out: PathBuf,
+        /// Rollout threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Continue from the checkpoint in `--out`.
+        #[arg(long)]
+        resume: bool,
     },
     /// Forward kinematics: the pose at joint angles Q1..Q6 (rad).
     Fk {
@@ -154,8 +172,10 @@ fn main() -> ExitCode {
             params,
             json,
             record,
+            connect,
         } => run::run(&run::RunArgs {
             file,
+            connect,
             backend,
             host,
             seed,
@@ -178,6 +198,17 @@ fn main() -> ExitCode {
             script_port,
             seed,
             lock_step,
+        }),
+        Command::Train {
+            file,
+            out,
+            threads,
+            resume,
+        } => train::train(&train::TrainArgs {
+            file,
+            out,
+            threads,
+            resume,
         }),
         Command::Fk { frame, json, q } => kin::fk(&q, frame, json),
         Command::Ik { json, pose } => kin::ik(&pose, json),

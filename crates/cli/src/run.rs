@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::Context;
-use pintwin_core::{Arm, ForceTorqueSensor, NullObserver, Observer};
+use pintwin_core::{Arm, ForceTorqueSensor, Observer};
 use pintwin_episode::{
     BatchTotals, EpisodeOptions, EpisodeReport, Scenario, derive_seed, run_episode, sample_world,
     start_joints,
@@ -27,6 +27,7 @@ pub(crate) struct RunArgs {
     pub(crate) params: Option<PathBuf>,
     pub(crate) json: Option<PathBuf>,
     pub(crate) record: Option<PathBuf>,
+    pub(crate) connect: Option<String>,
     pub(crate) dry_run: bool,
     pub(crate) script_port: u16,
     pub(crate) stall_periods: f64,
@@ -51,10 +52,11 @@ pub(crate) fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
         anyhow::bail!("--backend rtde needs --host ADDR (the controller's address)");
     }
     let seed = args.seed.unwrap_or(scenario.seed);
-    let mut observer: Box<dyn Observer> = match &args.record {
-        Some(path) => crate::record::open(path, &scenario.name)?,
-        None => Box::new(NullObserver),
-    };
+    let mut observer = crate::record::open(
+        args.record.as_deref(),
+        args.connect.as_deref(),
+        &scenario.name,
+    )?;
     let kinematics = UrKinematics::ur10();
     let sites = scenario.sites();
     let mut reports = Vec::with_capacity(sites.len());
@@ -151,7 +153,7 @@ fn run_on<A: Arm + ForceTorqueSensor + ?Sized>(
     scenario: &Scenario,
     proposer: &mut Proposer,
     kinematics: &UrKinematics,
-    observer: &mut Box<dyn Observer>,
+    observer: &mut impl Observer,
     options: &EpisodeOptions,
 ) -> anyhow::Result<EpisodeReport> {
     Ok(run_episode(

@@ -3,4 +3,6 @@
 mod check;
 mod common;
 mod episodes;
+mod record;
 mod rtde;
+mod train;

@@ -18,16 +18,16 @@ fn small_pim_file(dir: &Path, iterations: usize) -> std::path::PathBuf {
              rollout_budget_s = 2.0\neval_rollouts = 4\n"
         ),
     )
-    .unwrap();
+    .expect("the temporary folder is writable");
     path
 }
 
 fn train(file: &Path, out: &Path, extra: &[&str]) {
     let mut args = vec![
         "train",
-        file.to_str().unwrap(),
+        file.to_str().expect("a UTF-8 path"),
         "--out",
-        out.to_str().unwrap(),
+        out.to_str().expect("a UTF-8 path"),
     ];
     args.extend_from_slice(extra);
     let o = pintwin(&args);

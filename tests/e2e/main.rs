@@ -1,4 +1,5 @@
 //! End-to-end tests of the `pintwin` binary over the files in `scenarios/` and `assets/`.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test helpers: a failure is the report
 
 mod check;
 mod common;

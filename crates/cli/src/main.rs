@@ -220,7 +220,15 @@ fn main() -> ExitCode {
         Ok(code) => code,
         Err(e) => {
             eprintln!("pintwin: {e:#}");
-            if e.downcast_ref::<pintwin_episode::ScenarioError>().is_some() {
+            let bad_training_file = matches!(
+                e.downcast_ref::<pintwin_slm::SlmError>(),
+                Some(
+                    pintwin_slm::SlmError::Parse { .. }
+                        | pintwin_slm::SlmError::Invalid { .. }
+                        | pintwin_slm::SlmError::Scenario(_)
+                )
+            );
+            if e.downcast_ref::<pintwin_episode::ScenarioError>().is_some() || bad_training_file {
                 ExitCode::from(EXIT_BAD_INPUT)
             } else {
                 ExitCode::FAILURE

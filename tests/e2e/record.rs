@@ -17,13 +17,21 @@ fn bent_pin_recording_decodes_with_the_expected_entities() {
         "--json",
         json.to_str().unwrap(),
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     let attempts = report["attempts"].as_u64().unwrap() as usize;
     let duration_s = report["duration_s"].as_f64().unwrap();
     let counts = pintwin_viz::decode::entity_counts(&rrd).unwrap();
-    let get = |k: &str| *counts.get(k).unwrap_or_else(|| panic!("no entity {k}: {counts:?}"));
+    let get = |k: &str| {
+        *counts
+            .get(k)
+            .unwrap_or_else(|| panic!("no entity {k}: {counts:?}"))
+    };
 
     // One force sample per driver tick (125 Hz), plus one static style row.
     let ticks = (duration_s * 125.0).round() as usize;
@@ -35,13 +43,25 @@ fn bent_pin_recording_decodes_with_the_expected_entities() {
     assert!(get("plots/wrench/threshold") >= ticks, "threshold rows");
     // One insertion goal point per attempt, one attempt log line per attempt.
     for n in 1..=attempts {
-        assert_eq!(get(&format!("world/goals/attempt_{n}/insertion")), 1, "attempt {n}");
-        assert!(counts.contains_key(&format!("pim/proposals/attempt_{n}")), "attempt {n}");
+        assert_eq!(
+            get(&format!("world/goals/attempt_{n}/insertion")),
+            1,
+            "attempt {n}"
+        );
+        assert!(
+            counts.contains_key(&format!("pim/proposals/attempt_{n}")),
+            "attempt {n}"
+        );
     }
     assert_eq!(get("logs/attempts"), attempts);
     assert_eq!(get("plots/attempts/peak_force_n"), attempts);
     // The scene: board, socket with its pins, the true feasible region.
-    for k in ["world/board/holes", "world/socket/pins", "pim/truth", "pim/feasible/region"] {
+    for k in [
+        "world/board/holes",
+        "world/socket/pins",
+        "pim/truth",
+        "pim/feasible/region",
+    ] {
         assert!(get(k) >= 1, "{k}");
     }
     assert!(get("world/socket") >= ticks / 2, "socket transforms");

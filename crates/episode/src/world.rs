@@ -1,8 +1,9 @@
 //! The twin's hidden truth of one episode, drawn from the scenario and a seed.
 
 use nalgebra::Vector2;
-use pintwin_core::{DefectPrior, PinDefects, Pose, WorldTruth};
-use rand::{Rng, SeedableRng};
+use pintwin_core::{PinDefects, Pose, WorldTruth};
+use pintwin_pim::DefectModel;
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
@@ -44,7 +45,9 @@ pub fn sample_world(scenario: &Scenario, site: &TaskSite, seed: u64) -> WorldTru
     let n = scenario.component.pin_count();
     let mut defects = match w.defects {
         DefectSource::Listed => PinDefects::none(n),
-        DefectSource::Prior => sample_defects(&scenario.component.defect_prior, n, &mut rng),
+        DefectSource::Prior => {
+            DefectModel::new(scenario.component.defect_prior.clone(), n).sample(&mut rng)
+        }
     };
     for b in &w.bent_pins {
         if let Some(o) = defects.tip_offsets_m.get_mut(b.pin) {
@@ -52,24 +55,6 @@ pub fn sample_world(scenario: &Scenario, site: &TaskSite, seed: u64) -> WorldTru
         }
     }
     WorldTruth { task, defects }
-}
-
-/// Draws defects from `prior`: each pin bent with its probability, in a uniform direction, by a
-/// uniform distance up to `max_bend_m`.
-pub fn sample_defects(prior: &DefectPrior, pin_count: usize, rng: &mut impl Rng) -> PinDefects {
-    let tip_offsets_m = (0..pin_count)
-        .map(|_| {
-            let bent = rng.random::<f64>() < prior.bent_probability;
-            let angle = rng.random::<f64>() * std::f64::consts::TAU;
-            let r = rng.random::<f64>() * prior.max_bend_m;
-            if bent {
-                Vector2::new(r * angle.cos(), r * angle.sin())
-            } else {
-                Vector2::zeros()
-            }
-        })
-        .collect();
-    PinDefects { tip_offsets_m }
 }
 
 #[cfg(test)]
@@ -82,22 +67,5 @@ mod tests {
         assert_eq!(a, derive_seed(7, &[0, 1]));
         assert_ne!(a, derive_seed(7, &[1, 0]));
         assert_ne!(a, derive_seed(8, &[0, 1]));
-    }
-
-    #[test]
-    fn prior_defects_follow_the_prior() {
-        let prior = DefectPrior {
-            bent_probability: 0.25,
-            max_bend_m: 0.0003,
-        };
-        let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let mut bent = 0;
-        for _ in 0..1000 {
-            let d = sample_defects(&prior, 8, &mut rng);
-            assert!(d.tip_offsets_m.iter().all(|o| o.norm() <= 0.0003 + 1e-15));
-            bent += d.bent_count(0.0);
-        }
-        let rate = bent as f64 / 8000.0;
-        assert!((rate - 0.25).abs() < 0.03, "{rate}");
     }
 }

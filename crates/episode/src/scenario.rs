@@ -227,20 +227,9 @@ impl Scenario {
         let dir = path.parent().unwrap_or(Path::new("."));
         let component_path = dir.join(&raw.task.component);
         let board_path = dir.join(&raw.task.board);
-        let component: ComponentSpec = parse(&component_path, &read(&component_path)?)?;
-        component
-            .validate("component")
-            .map_err(|source| ScenarioError::Invalid {
-                path: component_path.clone(),
-                source,
-            })?;
-        let board: BoardSpec = parse(&board_path, &read(&board_path)?)?;
-        board
-            .validate("board")
-            .map_err(|source| ScenarioError::Invalid {
-                path: board_path.clone(),
-                source,
-            })?;
+        let component: ComponentSpec =
+            load_asset(&component_path, |c: &ComponentSpec| c.validate("component"))?;
+        let board: BoardSpec = load_asset(&board_path, |b: &BoardSpec| b.validate("board"))?;
         board.check_fit(&component).map_err(invalid)?;
 
         let t = &raw.task;
@@ -549,6 +538,19 @@ fn parse<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T, S
         path: path.to_owned(),
         message: e.to_string().trim_end().to_owned(),
     })
+}
+
+/// Reads, parses and validates one asset file; errors name that file.
+fn load_asset<T: serde::de::DeserializeOwned>(
+    path: &Path,
+    validate: impl Fn(&T) -> Result<(), SpecError>,
+) -> Result<T, ScenarioError> {
+    let value: T = parse(path, &read(path)?)?;
+    validate(&value).map_err(|source| ScenarioError::Invalid {
+        path: path.to_owned(),
+        source,
+    })?;
+    Ok(value)
 }
 
 fn finite(key: &str, v: f64) -> Result<(), SpecError> {

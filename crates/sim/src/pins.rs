@@ -1,18 +1,23 @@
-//! The compliant pins: each pin a body on a spherical joint at its root, held at its rest
-//! shape by an implicit angular spring of stiffness `k L^2` (so a lateral tip force F moves the
-//! tip by F / k), and bent for good when its elastic tip force passes the damage threshold.
+//! The compliant pins: each pin a small articulation of its own (an anchor body fixed to the
+//! wrist, the pin on a joint free about its root and along its axis), held at its rest shape by
+//! implicit angular springs of stiffness `k L^2` (so a lateral tip force F moves the tip by
+//! F / k), and bent for good when its elastic tip force passes the damage threshold.
 
 use nalgebra::{UnitQuaternion, Vector2, Vector3};
-use rapier3d_f64::prelude::{MultibodyJoint, RigidBodyHandle};
+use rapier3d_f64::prelude::{MultibodyIndex, MultibodyJoint, RigidBodyHandle};
 
 /// One pin of the socket.
 #[derive(Debug, Clone)]
 pub(crate) struct Pin {
-    /// The pin's rigid body (a multibody link).
+    /// The pin's rigid body (the second link of its articulation).
     pub(crate) body: RigidBodyHandle,
-    /// Its link id in the multibody.
+    /// The anchor body at its root (the articulation's root, fixed to the wrist).
+    pub(crate) anchor: RigidBodyHandle,
+    /// The pin's articulation.
+    pub(crate) multibody: MultibodyIndex,
+    /// The pin's link id in its articulation.
     pub(crate) link_id: usize,
-    /// Index of its first degree of freedom in the multibody.
+    /// Index of the pin joint's first degree of freedom (the axial one) in its articulation.
     pub(crate) dof: usize,
     /// Root position in the tool frame (the straight pin's XY).
     pub(crate) root_in_tool: Vector2<f64>,
@@ -31,29 +36,6 @@ pub(crate) struct Pin {
 }
 
 impl Pin {
-    /// A straight-from-the-factory pin (its bend from the defects).
-    pub(crate) fn new(
-        body: RigidBodyHandle,
-        root_in_tool: Vector2<f64>,
-        length_m: f64,
-        bend: UnitQuaternion<f64>,
-        k_theta_nm_per_rad: f64,
-        damage_force_n: f64,
-    ) -> Self {
-        Self {
-            body,
-            link_id: 0,
-            dof: 0,
-            root_in_tool,
-            length_m,
-            bend,
-            k_theta_nm_per_rad,
-            damage_force_n,
-            damaged: false,
-            peak_force_n: 0.0,
-        }
-    }
-
     /// The elastic rotation (joint coordinates minus spring rest) about the joint frame's X, Y.
     fn elastic(joint: &MultibodyJoint) -> Vector2<f64> {
         let c = joint.coords();

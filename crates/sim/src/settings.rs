@@ -37,7 +37,7 @@ impl Default for PhysicsSettings {
     fn default() -> Self {
         Self {
             length_unit_m: 0.002,
-            solver_iterations: 4,
+            solver_iterations: 2,
             contact_frequency_hz: 2000.0,
             contact_damping_ratio: 1.0,
             friction: 0.3,

@@ -1,6 +1,7 @@
 //! The rapier world of the twin: the arm multibody (fixed base, six servoed revolute joints,
-//! the gripper merged into the wrist), the socket body and its compliant pins as spherical
-//! multibody links with implicit springs, and the drilled board as a fixed compound collider.
+//! the gripper merged into the wrist, the socket on a sprung prismatic link), each compliant
+//! pin its own small articulation fixed to the socket, and the drilled board as a fixed
+//! compound collider.
 
 use ::nalgebra::{UnitQuaternion, Vector2, Vector3};
 use pintwin_core::{Joints, Pose, WorldTruth};
@@ -47,6 +48,10 @@ pub(crate) struct TwinWorld {
     settings: PhysicsSettings,
     /// External loads on pin tips (world frame, N), applied every step.
     pub(crate) pin_loads_n: Vec<Option<Vector3<f64>>>,
+    /// The socket's link id in the arm's articulation.
+    socket_link: usize,
+    /// The socket's mass with its pins (kg).
+    socket_mass_kg: f64,
 }
 
 fn rotation_x_to(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
@@ -265,9 +270,12 @@ impl TwinWorld {
                 message: "the socket mount closes a loop".into(),
             })?;
 
-        // The pins: each a body on a spherical joint at its root with an implicit angular
-        // spring k L^2 about X and Y (and twist), rest shape from the defects.
+        // The pins: each its own small articulation, so the arm's stays 7 x 7 (see the
+        // README's speed notes): an anchor body fixed to the socket at the pin's root, and the
+        // pin on a spherical joint with implicit angular springs k L^2 about X, Y and twist,
+        // rest shape from the defects.
         let k_theta = component.pin_bending_stiffness_n_per_m * pin_l * pin_l;
+        let n_pins = component.pin_count().max(1) as f64;
         let mut pins = Vec::new();
         for (i, root) in component.pin_positions_in_tool().iter().enumerate() {
             let d = truth.defects.tip_offsets_m[i];
@@ -309,24 +317,61 @@ impl TwinWorld {
             world
                 .colliders
                 .insert_with_parent(c, body, &mut world.bodies);
-            let j = GenericJointBuilder::new(JointAxesMask::LOCKED_SPHERICAL_AXES)
-                .local_frame1(pose_to_rapier(&tool_from_pin))
+            // The anchor: a light body fixed to the wrist at the pin's root, the root of the
+            // pin's own articulation.
+            let tool_from_root = Pose::translation(root.x, root.y, 0.0);
+            let anchor_mass = body_mass / n_pins;
+            let anchor_inertia = anchor_mass * pin_l * pin_l / 6.0;
+            let anchor = world.bodies.insert(
+                RigidBodyBuilder::dynamic()
+                    .pose(pose_to_rapier(&(world_from_tool_0 * tool_from_root)))
+                    .additional_mass_properties(MassProperties::new(
+                        RVector::ZERO,
+                        anchor_mass,
+                        RVector::splat(anchor_inertia),
+                    ))
+                    .gravity_scale(0.0),
+            );
+            let fixed = GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
+                .local_frame1(pose_to_rapier(&tool_from_root))
+                .local_frame2(RPose::IDENTITY)
+                .build();
+            world
+                .impulse_joints
+                .insert(socket_body, anchor, fixed, true);
+            // The pin on the anchor, free about its root, the bend in the joint frame.
+            let pin_joint = GenericJointBuilder::new(JointAxesMask::LOCKED_SPHERICAL_AXES)
+                .local_frame1(pose_to_rapier(&Pose::from_parts(
+                    ::nalgebra::Translation3::identity(),
+                    bend,
+                )))
                 .local_frame2(RPose::IDENTITY)
                 .build();
             world
                 .multibody_joints
-                .insert(socket_body, body, j, true)
+                .insert(anchor, body, pin_joint, true)
                 .ok_or_else(|| SimError::UrdfContent {
                     message: "a pin joint closes a loop".into(),
                 })?;
-            pins.push(Pin::new(
+            let Some(link) = world.multibody_joints.rigid_body_link(body).copied() else {
+                return Err(SimError::UrdfContent {
+                    message: "a pin is not in its articulation".into(),
+                });
+            };
+            pins.push(Pin {
                 body,
-                *root,
-                pin_l,
+                anchor,
+                multibody: link.multibody,
+                link_id: link.id,
+                dof: 0,
+                root_in_tool: *root,
+                length_m: pin_l,
                 bend,
-                k_theta,
-                component.pin_damage_force_n,
-            ));
+                k_theta_nm_per_rad: k_theta,
+                damage_force_n: component.pin_damage_force_n,
+                damaged: false,
+                peak_force_n: 0.0,
+            });
         }
 
         // The board, at its true pose.
@@ -357,9 +402,6 @@ impl TwinWorld {
         for (k, h) in handles[1..].iter().enumerate() {
             joint_links[k] = link_id(*h, &world).map_or(0, |l| l.id);
         }
-        for pin in &mut pins {
-            pin.link_id = link_id(pin.body, &world).map_or(0, |l| l.id);
-        }
         let socket_link = link_id(socket_body, &world).map_or(0, |l| l.id);
         let socket_mass_kg = body_mass + pin_mass * component.pin_count() as f64;
         let n_pins = pins.len();
@@ -374,27 +416,21 @@ impl TwinWorld {
             world_from_board,
             settings,
             pin_loads_n: vec![None; n_pins],
+            socket_link,
+            socket_mass_kg,
         };
-        twin.settle_topology(q_rad, k_theta, socket_link, socket_mass_kg);
+        twin.settle_topology(q_rad);
         Ok(twin)
     }
 
-    /// Gives the multibody its degrees of freedom, sets the joints to `q_rad`, and installs the
-    /// pin springs and damping.
-    fn settle_topology(
-        &mut self,
-        q_rad: &Joints,
-        k_theta: f64,
-        socket_link: usize,
-        socket_mass_kg: f64,
-    ) {
+    /// Gives the multibody its degrees of freedom, sets the joints to `q_rad`, and puts the
+    /// pins on the wrist where it now stands.
+    fn settle_topology(&mut self, q_rad: &Joints) {
         let dt = self.world.integration_parameters.dt;
         self.world.integration_parameters.dt = 0.0;
         self.world.step();
         self.world.integration_parameters.dt = dt;
         let links = self.joint_links;
-        let pin_links: Vec<usize> = self.pins.iter().map(|p| p.link_id).collect();
-        let damping = k_theta * self.settings.pin_damping_time_s;
         let Some(mb) = self
             .world
             .multibody_joints
@@ -414,22 +450,12 @@ impl TwinWorld {
             disp[offsets[*id]] = q_rad[k];
         }
         mb.apply_displacements(&disp);
-        for id in &pin_links {
-            if let Some(link) = mb.link_mut(*id) {
-                for axis in 3..6 {
-                    link.joint.set_spring(axis, k_theta, 0.0);
-                }
-            }
-            for a in 0..3 {
-                mb.damping_mut()[offsets[*id] + a] = damping;
-            }
-        }
         let k_mount = self.settings.mount_stiffness_n_per_m;
-        if let Some(link) = mb.link_mut(socket_link) {
+        if let Some(link) = mb.link_mut(self.socket_link) {
             link.joint.set_spring(0, k_mount, 0.0);
         }
-        mb.damping_mut()[offsets[socket_link]] =
-            2.0 * self.settings.mount_damping_ratio * (k_mount * socket_mass_kg).sqrt();
+        mb.damping_mut()[offsets[self.socket_link]] =
+            2.0 * self.settings.mount_damping_ratio * (k_mount * self.socket_mass_kg).sqrt();
         mb.forward_kinematics(&self.world.bodies, true);
         mb.update_rigid_bodies(&mut self.world.bodies, true);
         for (k, id) in links.iter().enumerate() {
@@ -443,8 +469,28 @@ impl TwinWorld {
                 );
             }
         }
+        // Each pin's articulation: springs and damping, and the anchor on the wrist.
+        let world_from_tool = self.world_from_tool();
+        let k_theta_c = self.settings.pin_damping_time_s;
         for pin in &mut self.pins {
-            pin.dof = offsets[pin.link_id];
+            let tool_from_root = Pose::translation(pin.root_in_tool.x, pin.root_in_tool.y, 0.0);
+            self.world.bodies[pin.anchor]
+                .set_position(pose_to_rapier(&(world_from_tool * tool_from_root)), true);
+            let Some(mb) = self.world.multibody_joints.get_multibody_mut(pin.multibody) else {
+                continue;
+            };
+            pin.link_id = mb.num_links() - 1;
+            pin.dof = mb.ndofs() - 3;
+            if let Some(link) = mb.link_mut(pin.link_id) {
+                for axis in 3..6 {
+                    link.joint.set_spring(axis, pin.k_theta_nm_per_rad, 0.0);
+                }
+            }
+            for a in 0..3 {
+                mb.damping_mut()[pin.dof + a] = pin.k_theta_nm_per_rad * k_theta_c;
+            }
+            mb.forward_kinematics(&self.world.bodies, true);
+            mb.update_rigid_bodies(&mut self.world.bodies, true);
         }
     }
 
@@ -555,17 +601,15 @@ impl TwinWorld {
     }
 
     /// Plastic update: a pin whose elastic tip force passes the damage threshold takes a
-    /// permanent set that brings the force back to the threshold (perfect plasticity).
+    /// permanent set that brings the force back to the threshold (see [`Pin::plastic_update`]).
     fn update_plastic(&mut self) {
-        let Some(mb) = self
-            .world
-            .multibody_joints
-            .get_multibody_mut(self.multibody)
-        else {
-            return;
-        };
         for pin in &mut self.pins {
-            if let Some(link) = mb.link_mut(pin.link_id) {
+            if let Some(link) = self
+                .world
+                .multibody_joints
+                .get_multibody_mut(pin.multibody)
+                .and_then(|mb| mb.link_mut(pin.link_id))
+            {
                 pin.plastic_update(&mut link.joint);
             }
         }
@@ -597,11 +641,13 @@ impl TwinWorld {
 
     /// Each pin's unloaded tip offset (bend plus permanent set), in the tool frame.
     pub(crate) fn pin_rest_tip_offsets_in_tool(&self) -> Vec<Vector2<f64>> {
-        let mb = self.world.multibody_joints.get_multibody(self.multibody);
         self.pins
             .iter()
             .map(|p| {
-                mb.and_then(|mb| mb.link(p.link_id))
+                self.world
+                    .multibody_joints
+                    .get_multibody(p.multibody)
+                    .and_then(|mb| mb.link(p.link_id))
                     .map_or_else(Vector2::zeros, |l| p.rest_tip_offset_in_tool(l.joint()))
             })
             .collect()

@@ -176,6 +176,7 @@ impl TwinWorld {
             world_from_body *= joint.parent_from_joint;
             let h = world.bodies.insert(
                 RigidBodyBuilder::dynamic()
+                    .can_sleep(false)
                     .pose(pose_to_rapier(&world_from_body))
                     .additional_mass_properties(mass_properties(body))
                     .gravity_scale(0.0),
@@ -241,6 +242,7 @@ impl TwinWorld {
         );
         let socket_body = world.bodies.insert(
             RigidBodyBuilder::dynamic()
+                .can_sleep(false)
                 .pose(pose_to_rapier(&world_from_tool_0))
                 .additional_mass_properties(socket_mprops)
                 .gravity_scale(0.0),
@@ -303,6 +305,7 @@ impl TwinWorld {
             );
             let body = world.bodies.insert(
                 RigidBodyBuilder::dynamic()
+                    .can_sleep(false)
                     .pose(pose_to_rapier(&(world_from_tool_0 * tool_from_pin)))
                     .additional_mass_properties(mprops)
                     .gravity_scale(0.0)
@@ -324,6 +327,7 @@ impl TwinWorld {
             let anchor_inertia = anchor_mass * pin_l * pin_l / 6.0;
             let anchor = world.bodies.insert(
                 RigidBodyBuilder::dynamic()
+                    .can_sleep(false)
                     .pose(pose_to_rapier(&(world_from_tool_0 * tool_from_root)))
                     .additional_mass_properties(MassProperties::new(
                         RVector::ZERO,

@@ -92,11 +92,14 @@ fn with_socket(text: &str) -> String {
     )
 }
 
+/// A bad scenario: what is wrong, the scenario text, extra files beside it (name, text), and
+/// the words the error message must hold.
+type BadCase<'a> = (&'a str, String, Vec<(&'a str, String)>, Vec<&'a str>);
+
 #[test]
 fn bad_scenarios_are_rejected_with_file_key_and_expectation() {
-    // (what, scenario text, extra files, words the message must hold)
     let b = base();
-    let cases: Vec<(&str, String, Vec<(&str, String)>, Vec<&str>)> = vec![
+    let cases: Vec<BadCase> = vec![
         (
             "unknown key",
             format!("{b}speed = 3\n"),

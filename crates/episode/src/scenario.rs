@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::ScenarioError;
 
 /// The tunable parameters of the stack: what `pintwin train` learns and `--params` loads.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct Params {
     /// The tracker, per SIA motion.
     pub occt: OcctSet,
@@ -20,16 +20,6 @@ pub struct Params {
     pub sia: SiaParams,
     /// The probabilistic inference module.
     pub pim: PimParams,
-}
-
-impl Default for Params {
-    fn default() -> Self {
-        Self {
-            occt: OcctSet::default(),
-            sia: SiaParams::default(),
-            pim: PimParams::default(),
-        }
-    }
 }
 
 /// One OCCT parameter set per SIA motion.

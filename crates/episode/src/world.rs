@@ -33,10 +33,10 @@ pub fn sample_world(scenario: &Scenario, site: &TaskSite, seed: u64) -> WorldTru
     let mut err = Vector2::from(w.perception_error_m);
     for i in 0..2 {
         let sigma = w.perception_sigma_m[i];
-        if sigma > 0.0 {
-            if let Ok(n) = Normal::new(0.0, sigma) {
-                err[i] += n.sample(&mut rng);
-            }
+        if sigma > 0.0
+            && let Ok(n) = Normal::new(0.0, sigma)
+        {
+            err[i] += n.sample(&mut rng);
         }
     }
     let mut task = scenario.perceived_task(site);

@@ -1,5 +1,6 @@
 //! Episode loop tests on an ideal arm whose contact follows the exact geometric oracle (the
 //! twin's physics is tested in `pintwin-sim` and end to end in the workspace `tests/`).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test helpers: a failure is the report
 
 mod geometric_arm;
 mod loop_tests;

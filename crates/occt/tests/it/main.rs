@@ -1,4 +1,5 @@
 //! Integration tests of pintwin-occt: plans, joint trajectories and the tracker on the UR10.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test helpers: a failure is the report
 
 mod harness;
 mod insertion;

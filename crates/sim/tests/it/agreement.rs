@@ -1,6 +1,6 @@
 //! Agreement of the physics with the exact geometric feasibility check (every pin tip inside
-//! its hole's clearance) on random offsets and bends. The debug test runs a small sample; the
-//! `agreement` example runs 200 cases in release.
+//! its hole's clearance) on 200 random offsets and bends (the test; the `agreement` example
+//! prints every disagreement's margin).
 
 use nalgebra::Vector2;
 use pintwin_core::{PinDefects, WorldTruth};
@@ -70,8 +70,8 @@ fn physics_agrees_with_geometry_on_a_random_sample() {
     let task = paper_task();
     let clearance = task.component.clearance_m(&task.board);
     use rand::SeedableRng;
-    let mut rng = ChaCha8Rng::seed_from_u64(2024);
-    let n = 16;
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let n = 200;
     let mut agree = 0;
     let mut report = Vec::new();
     for i in 0..n {
@@ -95,7 +95,7 @@ fn physics_agrees_with_geometry_on_a_random_sample() {
         );
     }
     assert!(
-        agree * 100 >= n as usize * 87,
+        agree * 100 >= n as usize * 97,
         "{agree}/{n} agree: {report:?}"
     );
 }

@@ -1,5 +1,6 @@
 //! Integration tests of the twin: insertion outcomes, pin compliance and damage, tracking, the
 //! wrist sensor and determinism.
+#![allow(clippy::unwrap_used, clippy::expect_used)] // test helpers: a failure is the report
 
 mod agreement;
 mod common;

@@ -2,6 +2,8 @@
 
 use std::process::{Command, ExitCode};
 
+use anyhow::{Context, Result, bail};
+
 const USAGE: &str = "usage: cargo xtask <ci|test|bench>
   ci     fmt check, clippy -D warnings on all targets, tests, docs -D warnings, benches build
   test   the test command (what the README and .ci/run call)
@@ -20,14 +22,14 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(msg) => {
-            eprintln!("xtask: {msg}");
+        Err(err) => {
+            eprintln!("xtask: {err:#}");
             ExitCode::FAILURE
         }
     }
 }
 
-fn ci() -> Result<(), String> {
+fn ci() -> Result<()> {
     run("cargo", &["fmt", "--all", "--", "--check"], &[])?;
     run(
         "cargo",
@@ -51,20 +53,20 @@ fn ci() -> Result<(), String> {
 }
 
 /// The project's test command: the one the README gives and `.ci/run` calls.
-fn test() -> Result<(), String> {
+fn test() -> Result<()> {
     run("cargo", &["test", "--workspace", "--release"], &[])
 }
 
-fn run(program: &str, args: &[&str], env: &[(&str, &str)]) -> Result<(), String> {
-    eprintln!("$ {program} {}", args.join(" "));
+fn run(program: &str, args: &[&str], env: &[(&str, &str)]) -> Result<()> {
+    let line = format!("{program} {}", args.join(" "));
+    eprintln!("$ {line}");
     let status = Command::new(program)
         .args(args)
         .envs(env.iter().copied())
         .status()
-        .map_err(|e| format!("cannot start {program}: {e}"))?;
-    if status.success() {
-        Ok(())
-    } else {
-        Err(format!("`{program} {}` failed ({status})", args.join(" ")))
+        .with_context(|| format!("cannot start `{line}`"))?;
+    if !status.success() {
+        bail!("`{line}` failed ({status})");
     }
+    Ok(())
 }

@@ -320,7 +320,7 @@ impl TwinWorld {
             world
                 .colliders
                 .insert_with_parent(c, body, &mut world.bodies);
-            // The anchor: a light body fixed to the wrist at the pin's root, the root of the
+            // The anchor: a light body fixed to the socket at the pin's root, the root of the
             // pin's own articulation.
             let tool_from_root = Pose::translation(root.x, root.y, 0.0);
             let anchor_mass = body_mass / n_pins;
@@ -427,8 +427,8 @@ impl TwinWorld {
         Ok(twin)
     }
 
-    /// Gives the multibody its degrees of freedom, sets the joints to `q_rad`, and puts the
-    /// pins on the wrist where it now stands.
+    /// Gives the articulations their degrees of freedom, sets the joints to `q_rad`, installs
+    /// the mount and pin springs, and puts the pins' anchors on the socket where it now stands.
     fn settle_topology(&mut self, q_rad: &Joints) {
         let dt = self.world.integration_parameters.dt;
         self.world.integration_parameters.dt = 0.0;
@@ -473,9 +473,10 @@ impl TwinWorld {
                 );
             }
         }
-        // Each pin's articulation: springs and damping, and the anchor on the wrist.
+        // Each pin's articulation (its anchor now a free root: 6 + 3 degrees of freedom):
+        // springs and damping, and the anchor on the socket.
         let world_from_tool = self.world_from_tool();
-        let k_theta_c = self.settings.pin_damping_time_s;
+        let damping_time_s = self.settings.pin_damping_time_s;
         for pin in &mut self.pins {
             let tool_from_root = Pose::translation(pin.root_in_tool.x, pin.root_in_tool.y, 0.0);
             self.world.bodies[pin.anchor]
@@ -483,7 +484,6 @@ impl TwinWorld {
             let Some(mb) = self.world.multibody_joints.get_multibody_mut(pin.multibody) else {
                 continue;
             };
-            pin.link_id = mb.num_links() - 1;
             pin.dof = mb.ndofs() - 3;
             if let Some(link) = mb.link_mut(pin.link_id) {
                 for axis in 3..6 {
@@ -491,7 +491,7 @@ impl TwinWorld {
                 }
             }
             for a in 0..3 {
-                mb.damping_mut()[pin.dof + a] = pin.k_theta_nm_per_rad * k_theta_c;
+                mb.damping_mut()[pin.dof + a] = pin.k_theta_nm_per_rad * damping_time_s;
             }
             mb.forward_kinematics(&self.world.bodies, true);
             mb.update_rigid_bodies(&mut self.world.bodies, true);

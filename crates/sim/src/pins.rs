@@ -1,5 +1,5 @@
 //! The compliant pins: each pin a small articulation of its own (an anchor body fixed to the
-//! wrist, the pin on a joint free about its root and along its axis), held at its rest shape by
+//! socket, the pin on a spherical joint at its root), held at its rest shape by
 //! implicit angular springs of stiffness `k L^2` (so a lateral tip force F moves the tip by
 //! F / k), and bent for good when its elastic tip force passes the damage threshold.
 
@@ -11,14 +11,12 @@ use rapier3d_f64::prelude::{MultibodyIndex, MultibodyJoint, RigidBodyHandle};
 pub(crate) struct Pin {
     /// The pin's rigid body (the second link of its articulation).
     pub(crate) body: RigidBodyHandle,
-    /// The anchor body at its root (the articulation's root, fixed to the wrist).
+    /// The anchor body at its root (the articulation's root, fixed to the socket).
     pub(crate) anchor: RigidBodyHandle,
     /// The pin's articulation.
     pub(crate) multibody: MultibodyIndex,
     /// The pin's link id in its articulation.
     pub(crate) link_id: usize,
-    /// Index of the pin joint's first degree of freedom (the axial one) in its articulation.
-    pub(crate) dof: usize,
     /// Root position in the tool frame (the straight pin's XY).
     pub(crate) root_in_tool: Vector2<f64>,
     /// Length below the body (m).

@@ -367,7 +367,6 @@ impl TwinWorld {
                 anchor,
                 multibody: link.multibody,
                 link_id: link.id,
-                dof: 0,
                 root_in_tool: *root,
                 length_m: pin_l,
                 bend,
@@ -477,21 +476,22 @@ impl TwinWorld {
         // springs and damping, and the anchor on the socket.
         let world_from_tool = self.world_from_tool();
         let damping_time_s = self.settings.pin_damping_time_s;
-        for pin in &mut self.pins {
+        for pin in &self.pins {
             let tool_from_root = Pose::translation(pin.root_in_tool.x, pin.root_in_tool.y, 0.0);
             self.world.bodies[pin.anchor]
                 .set_position(pose_to_rapier(&(world_from_tool * tool_from_root)), true);
             let Some(mb) = self.world.multibody_joints.get_multibody_mut(pin.multibody) else {
                 continue;
             };
-            pin.dof = mb.ndofs() - 3;
+            // The pin joint's three degrees of freedom come after the anchor's six.
+            let dof = mb.ndofs() - 3;
             if let Some(link) = mb.link_mut(pin.link_id) {
                 for axis in 3..6 {
                     link.joint.set_spring(axis, pin.k_theta_nm_per_rad, 0.0);
                 }
             }
             for a in 0..3 {
-                mb.damping_mut()[pin.dof + a] = pin.k_theta_nm_per_rad * damping_time_s;
+                mb.damping_mut()[dof + a] = pin.k_theta_nm_per_rad * damping_time_s;
             }
             mb.forward_kinematics(&self.world.bodies, true);
             mb.update_rigid_bodies(&mut self.world.bodies, true);

@@ -17,7 +17,8 @@ pub use observer::{
     AttemptOutcome, Event, EventLog, GoalKind, NullObserver, Observer, PlanSummary,
 };
 pub use params::{
-    OcctParams, PAPER_PARAMETERS, ParamSpec, PimParams, ProposerKind, SiaParams, TwinParams,
+    OcctParams, PAPER_PARAMETERS, PROJECT_PARAMETERS, ParamSpec, PimParams, ProposerKind,
+    SiaParams, TwinParams,
 };
 pub use pose::{Joints, Pose, pose_from_xyz_rotvec, pose_to_xyz_rotvec};
 pub use safety::{ForceLimit, JointLimits, JointLimitsSpec, Watchdog, WorkspaceBox};

@@ -20,7 +20,7 @@ pub struct ParamSpec {
     pub min: f64,
     /// Upper end of the paper's range.
     pub max: f64,
-    /// The paper's learned value.
+    /// The paper's learned value (NaN for the project's own rows, [`PROJECT_PARAMETERS`]).
     pub learned: f64,
     /// Whether the parameter takes integer values.
     pub integer: bool,
@@ -84,6 +84,23 @@ pub const PAPER_PARAMETERS: [ParamSpec; 11] = [
     row("pim", "sigma_x_m", 0.0003, 0.00001, 0.0005, 0.000405, false),
     row("pim", "sigma_y_m", 0.0003, 0.00001, 0.0005, 0.000363, false),
 ];
+
+/// Parameters the project adds to the paper's table, with the project's defaults and the
+/// ranges a learning phase may search (`also_learn` in a training file); the paper has no
+/// learned value for them (NaN).
+///
+/// `pim.min_success_probability`: below this best success probability the PIM judges the
+/// part un-insertable. 0 never judges early (the attempt limit ends the task); above 0.05
+/// parts that need many trials are given up far too often.
+pub const PROJECT_PARAMETERS: [ParamSpec; 1] = [row(
+    "pim",
+    "min_success_probability",
+    0.02,
+    0.0,
+    0.05,
+    f64::NAN,
+    false,
+)];
 
 /// The table row of `module.key`.
 pub fn paper_param(module: &str, key: &str) -> Option<&'static ParamSpec> {

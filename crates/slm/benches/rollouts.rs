@@ -14,7 +14,7 @@ use pintwin_sim::SimArm;
 use pintwin_slm::{ArmRunner, PimRunner, RolloutJob, RolloutRunner};
 use rayon::prelude::*;
 
-fn jobs(n: usize) -> Vec<RolloutJob> {
+fn jobs(n: usize, pool: usize) -> Vec<RolloutJob> {
     (0..n)
         .map(|i| RolloutJob {
             iteration: 0,
@@ -23,16 +23,22 @@ fn jobs(n: usize) -> Vec<RolloutJob> {
             params: Params::default(),
             world_seed: i as u64,
             agent_seed: 100 + i as u64,
-            task_index: i,
+            task_index: i % pool,
         })
         .collect()
 }
 
-fn batch<R: RolloutRunner>(c: &mut Criterion, name: &str, runner: &R, n: usize, samples: usize) {
+fn batch<R: RolloutRunner>(
+    c: &mut Criterion,
+    name: &str,
+    runner: &R,
+    (n, pool): (usize, usize),
+    samples: usize,
+) {
     let mut g = c.benchmark_group(name);
     g.sample_size(samples);
     g.throughput(Throughput::Elements(n as u64));
-    let jobs = jobs(n);
+    let jobs = jobs(n, pool);
     for threads in [1, 2] {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -50,13 +56,14 @@ fn sim(truth: &WorldTruth, s: &Scenario, q0: Joints, seed: u64) -> Result<SimArm
 }
 
 fn rollouts(c: &mut Criterion) {
-    let pim = PimRunner::new(16, 0, 10.0).expect("the PIM task pool");
-    batch(c, "pim_rollouts", &pim, 16, 10);
+    // One iteration of `learn-pim.toml`: 8 candidates x 40 tasks of a 100-task pool.
+    let pim = PimRunner::new(100, 0, 10.0).expect("the PIM task pool");
+    batch(c, "pim_rollouts", &pim, (320, 100), 10);
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/nominal.toml");
     let scenario = Scenario::load(&path).expect("scenarios/nominal.toml");
     let twin = ArmRunner::new(&sim, &scenario, 30.0);
-    batch(c, "twin_rollouts", &twin, 4, 10);
+    batch(c, "twin_rollouts", &twin, (4, 4), 10);
 }
 
 criterion_group!(benches, rollouts);

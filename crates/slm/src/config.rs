@@ -92,6 +92,8 @@ struct RawTrain {
     #[serde(default = "default_fraction")]
     range_fraction: f64,
     eval_rollouts: Option<usize>,
+    #[serde(default)]
+    also_learn: Vec<String>,
 }
 
 fn default_sigma0() -> f64 {
@@ -151,7 +153,8 @@ pub struct TrainConfig {
     pub eval_rollouts: usize,
     /// The parameters the rollouts start from (scenario, then previous files).
     pub base_params: Params,
-    /// The searched parameters and their ranges.
+    /// The searched parameters and their ranges: the phase's rows of the paper's table plus
+    /// the project's rows named by `also_learn`.
     pub space: ParamSpace,
 }
 
@@ -249,9 +252,21 @@ impl TrainConfig {
         for p in &previous_params {
             base_params = base_params.overlay(p)?;
         }
+        let project = crate::space::project_keys();
+        for key in &t.also_learn {
+            if !project.contains(key) {
+                return Err(invalid(
+                    "also_learn",
+                    format!("{key:?}"),
+                    &format!("must name the project's parameters: {project:?}"),
+                ));
+            }
+        }
+        let mut keys = t.phase.keys();
+        keys.extend(t.also_learn.iter().map(String::as_str));
         let space = match t.phase {
-            Phase::Finetune => ParamSpace::cut_around(&base_params, t.range_fraction),
-            phase => ParamSpace::paper(&phase.keys()),
+            Phase::Finetune => ParamSpace::cut_around(&base_params, t.range_fraction, &keys),
+            _ => ParamSpace::paper(&keys),
         };
         Ok(Self {
             path: path.to_owned(),
@@ -345,5 +360,24 @@ mod tests {
         assert!(c.space.dims.iter().all(|d| d.integer));
         assert_eq!(Phase::Finetune.keys().len(), 11);
         assert!(Phase::Finetune.keys().iter().all(|k| !k.is_empty()));
+    }
+
+    #[test]
+    fn also_learn_adds_a_project_row_and_rejects_other_keys() {
+        let head = "[train]\nphase = \"pim\"\niterations = 2\npopulation = 4\nelite = 2\n";
+        let c = parse(&format!(
+            "{head}also_learn = [\"pim.min_success_probability\"]\n"
+        ))
+        .unwrap();
+        assert_eq!(c.space.len(), 5);
+        assert_eq!(c.space.dims[4].key, "pim.min_success_probability");
+        assert!(!c.space.dims[4].integer);
+        let e = parse(&format!("{head}also_learn = [\"pim.n_smp\"]\n"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("train.also_learn") && e.contains("min_success_probability"),
+            "{e}"
+        );
     }
 }

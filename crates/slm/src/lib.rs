@@ -18,7 +18,7 @@ pub use rollout::{
     ArmFactory, ArmRunner, FAILED_INSERTION_REWARD, FAILED_PIM_REWARD, PIM_MAX_TRIALS, PimRunner,
     RolloutJob, RolloutMetrics, RolloutRunner, SECONDS_PER_QP_STEP, guarded,
 };
-pub use space::{Dimension, ParamSpace, full_key};
+pub use space::{Dimension, ParamSpace, full_key, project_keys};
 pub use trainer::{
     EVALUATION_SEED, EvalStats, Evaluation, Progress, TrainOptions, TrainOutcome, train, train_with,
 };

@@ -1,7 +1,8 @@
-//! The searched parameters of a phase: which of the paper's eleven, their ranges (the paper's
-//! or cut around a previous result), and the map between CMA-ES coordinates and `Params`.
+//! The searched parameters of a phase: which of the paper's eleven (and of the project's own
+//! rows), their ranges (the table's or cut around a previous result), and the map between
+//! CMA-ES coordinates and `Params`.
 
-use pintwin_core::{PAPER_PARAMETERS, ParamSpec};
+use pintwin_core::{PAPER_PARAMETERS, PROJECT_PARAMETERS, ParamSpec};
 use pintwin_episode::Params;
 use serde::{Deserialize, Serialize};
 
@@ -70,6 +71,7 @@ pub(crate) fn get(params: &Params, spec: &ParamSpec) -> f64 {
         ("pim", "n_elite") => f64::from(p.n_elite),
         ("pim", "sigma_x_m") => p.sigma_x_m,
         ("pim", "sigma_y_m") => p.sigma_y_m,
+        ("pim", "min_success_probability") => p.min_success_probability,
         _ => f64::NAN,
     }
 }
@@ -91,20 +93,31 @@ pub(crate) fn set(params: &mut Params, spec: &ParamSpec, v: f64) {
         ("pim", "n_elite") => p.n_elite = int(v),
         ("pim", "sigma_x_m") => p.sigma_x_m = v,
         ("pim", "sigma_y_m") => p.sigma_y_m = v,
+        ("pim", "min_success_probability") => p.min_success_probability = v,
         _ => {}
     }
 }
 
+/// Every row a phase can search: the paper's eleven, then the project's own.
+fn rows() -> impl Iterator<Item = &'static ParamSpec> {
+    PAPER_PARAMETERS.iter().chain(PROJECT_PARAMETERS.iter())
+}
+
 fn spec_of(key: &str) -> Option<&'static ParamSpec> {
-    PAPER_PARAMETERS.iter().find(|s| full_key(s) == key)
+    rows().find(|s| full_key(s) == key)
+}
+
+/// Full keys of the project's rows ([`PROJECT_PARAMETERS`]), which a training file may add to
+/// a phase with `also_learn`.
+pub fn project_keys() -> Vec<String> {
+    PROJECT_PARAMETERS.iter().map(full_key).collect()
 }
 
 impl ParamSpace {
-    /// The paper's rows named by `keys` (full keys, see [`full_key`]) with the paper's ranges,
-    /// starting at the paper's defaults, in the paper's order.
+    /// The rows named by `keys` (full keys, see [`full_key`]) with the table's ranges, starting
+    /// at the table's defaults, in the table's order (the paper's rows, then the project's).
     pub fn paper(keys: &[&str]) -> Self {
-        let dims = PAPER_PARAMETERS
-            .iter()
+        let dims = rows()
             .filter(|s| keys.contains(&full_key(s).as_str()))
             .map(|s| Dimension {
                 key: full_key(s),
@@ -117,12 +130,13 @@ impl ParamSpace {
         Self { dims }
     }
 
-    /// All eleven rows with ranges cut to `fraction` of the paper's width around the values of
-    /// `previous` (clipped into the paper's range, shifted to keep their width where the paper's
-    /// range ends), starting at those values.
-    pub fn cut_around(previous: &Params, fraction: f64) -> Self {
-        let dims = PAPER_PARAMETERS
-            .iter()
+    /// The rows named by `keys` (all eleven of the paper's for fine-tuning) with ranges cut to
+    /// `fraction` of the table's width around the values of `previous` (clipped into the
+    /// table's range, shifted to keep their width where the table's range ends), starting at
+    /// those values.
+    pub fn cut_around(previous: &Params, fraction: f64, keys: &[&str]) -> Self {
+        let dims = rows()
+            .filter(|s| keys.contains(&full_key(s).as_str()))
             .map(|s| {
                 let centre = get(previous, s).clamp(s.min, s.max);
                 let width = (s.max - s.min) * fraction;
@@ -283,7 +297,7 @@ mod tests {
         let mut prev = Params::default();
         prev.occt.insertion.horizon_s = 0.75;
         prev.pim.n_gen = 2;
-        let s = ParamSpace::cut_around(&prev, 0.2);
+        let s = ParamSpace::cut_around(&prev, 0.2, &KEYS);
         assert_eq!(s.len(), 11);
         for (d, spec) in s.dims.iter().zip(PAPER_PARAMETERS.iter()) {
             assert!(d.min >= spec.min && d.max <= spec.max, "{}", d.key);
@@ -300,6 +314,34 @@ mod tests {
         assert!((h.max - 1.2).abs() < 1e-12);
         let round_trip = s.apply(&Params::default(), &s.values_of(&prev));
         assert_eq!(round_trip.occt.insertion.horizon_s, 0.75);
+    }
+
+    #[test]
+    fn the_project_row_is_searched_in_its_own_range_after_the_papers() {
+        let mut keys = crate::Phase::Pim.keys();
+        keys.push("pim.min_success_probability");
+        let s = ParamSpace::paper(&keys);
+        assert_eq!(s.len(), 5);
+        let d = &s.dims[4];
+        assert_eq!(
+            (d.key.as_str(), d.min, d.max, d.start, d.integer),
+            ("pim.min_success_probability", 0.0, 0.05, 0.02, false)
+        );
+        let v = s.decode(&[0.5, 0.5, 0.5, 0.5, 0.1]);
+        let p = s.apply(&Params::default(), &v);
+        assert!((p.pim.min_success_probability - 0.005).abs() < 1e-15);
+        p.validate().unwrap();
+        assert_eq!(s.values_of(&p)[4], p.pim.min_success_probability);
+        let text = s.learned_toml(&p);
+        assert!(text.contains("min_success_probability = 0.005"), "{text}");
+        let cut = ParamSpace::cut_around(&p, 0.2, &keys);
+        let d = &cut.dims[4];
+        assert_eq!(d.min, 0.0);
+        assert!((d.max - 0.01).abs() < 1e-15);
+        assert_eq!(
+            project_keys(),
+            vec!["pim.min_success_probability".to_owned()]
+        );
     }
 
     #[test]

@@ -88,3 +88,23 @@ fn outputs_are_complete() {
     assert!(md.contains("| pim.n_elite / pim.n_pop |"), "{md}");
     assert!(std::fs::metadata(out.join("curve.png")).unwrap().len() > 1000);
 }
+
+/// The shipped `learn-pim.toml` (the paper's four and the give-up threshold): the learned
+/// parameters beat the defaults on the 1000 held-out tasks by more than four standard errors
+/// of the paired difference (about 1.8 there; seeds 0 to 2 measured +7.8 to +8.9).
+#[test]
+fn the_shipped_pim_phase_beats_the_defaults_on_held_out_tasks() {
+    let c =
+        pintwin_slm::TrainConfig::load(&crate::common::train_dir().join("learn-pim.toml")).unwrap();
+    assert_eq!(c.eval_rollouts, 1000);
+    let dir = tempfile::tempdir().unwrap();
+    let o = run(&c, &no_arm, 2, dir.path(), false);
+    let (start, learned) = (&o.evaluation.start, &o.evaluation.learned);
+    assert!(
+        learned.mean_reward - start.mean_reward > 4.0 * 1.8,
+        "start {} learned {}",
+        start.mean_reward,
+        learned.mean_reward
+    );
+    assert!(learned.success_rate > start.success_rate);
+}

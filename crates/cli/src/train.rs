@@ -109,6 +109,12 @@ pub(crate) fn train(args: &TrainArgs) -> anyhow::Result<ExitCode> {
         outcome.threads,
         outcome.eval_wall_s
     );
+    if let Some(k) = outcome.converged_after {
+        println!(
+            "  converged after {k} of {} iterations (step below tol_x = {})",
+            config.iterations, config.tol_x
+        );
+    }
     for (d, v) in config.space.dims.iter().zip(&outcome.values) {
         println!("  {} = {v}", d.key);
     }

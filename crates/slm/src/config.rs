@@ -94,6 +94,8 @@ struct RawTrain {
     eval_rollouts: Option<usize>,
     #[serde(default)]
     also_learn: Vec<String>,
+    #[serde(default = "default_tol_x")]
+    tol_x: f64,
 }
 
 fn default_sigma0() -> f64 {
@@ -113,6 +115,9 @@ fn default_tasks() -> usize {
 }
 fn default_fraction() -> f64 {
     0.2
+}
+fn default_tol_x() -> f64 {
+    1e-3
 }
 
 /// A validated training run.
@@ -153,6 +158,10 @@ pub struct TrainConfig {
     pub eval_rollouts: usize,
     /// The parameters the rollouts start from (scenario, then previous files).
     pub base_params: Params,
+    /// The run stops before `iterations` once the CMA-ES has converged: its step
+    /// (`sigma sqrt(C_ii)` and `sigma |p_c,i|`) is below this on every coordinate, in
+    /// fractions of each range (default 1e-3; 0 runs every iteration).
+    pub tol_x: f64,
     /// The searched parameters and their ranges: the phase's rows of the paper's table plus
     /// the project's rows named by `also_learn`.
     pub space: ParamSpace,
@@ -223,6 +232,13 @@ impl TrainConfig {
         real_in("sigma0", t.sigma0, 0.0, 1.0)?;
         real_in("rollout_budget_s", t.rollout_budget_s, 0.0, 3600.0)?;
         real_in("range_fraction", t.range_fraction, 0.0, 1.0)?;
+        if !(t.tol_x.is_finite() && (0.0..=1.0).contains(&t.tol_x)) {
+            return Err(invalid(
+                "tol_x",
+                t.tol_x.to_string(),
+                "must be within [0, 1] (a fraction of each range; 0: never stop early)",
+            ));
+        }
 
         let dir = path.parent().unwrap_or(Path::new("."));
         let scenario = match &t.scenario {
@@ -284,6 +300,7 @@ impl TrainConfig {
             tasks: t.tasks,
             range_fraction: t.range_fraction,
             eval_rollouts,
+            tol_x: t.tol_x,
             base_params,
             space,
         })
@@ -294,7 +311,7 @@ impl TrainConfig {
     pub fn fingerprint(&self) -> String {
         format!(
             "phase={} iterations={} population={} elite={} sigma0={:?} seed={} episodes={} \
-             budget={:?} common_worlds={} tasks={} space={:?} base={:?} scenario={:?}",
+             budget={:?} common_worlds={} tasks={} tol_x={:?} space={:?} base={:?} scenario={:?}",
             self.phase.name(),
             self.iterations,
             self.population,
@@ -305,6 +322,7 @@ impl TrainConfig {
             self.rollout_budget_s,
             self.common_worlds,
             self.tasks,
+            self.tol_x,
             self.space,
             self.base_params,
             self.scenario

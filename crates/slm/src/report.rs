@@ -181,6 +181,13 @@ fn report_md(config: &TrainConfig, outcome: &TrainOutcome) -> String {
         config.elite,
         config.sigma0
     );
+    if let Some(k) = outcome.converged_after {
+        let _ = writeln!(
+            s,
+            "| stopped | converged after {k} iterations (CMA-ES step below tol_x = {} of each range) |",
+            config.tol_x
+        );
+    }
     let _ = writeln!(s, "| seed | {} |", config.seed);
     let _ = writeln!(s, "| rollout budget | {} s |", config.rollout_budget_s);
     let _ = writeln!(s, "| threads | {} |", outcome.threads);

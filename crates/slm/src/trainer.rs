@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
-use pintwin_cmaes::{Bounds, Cmaes, CmaesOptions};
+use pintwin_cmaes::{Bounds, Cmaes, CmaesOptions, StopCriteria, StopReason};
 use pintwin_episode::{Params, derive_seed};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -125,6 +125,9 @@ pub struct TrainOutcome {
     pub wall_s: f64,
     /// Wall time of the evaluation (s).
     pub eval_wall_s: f64,
+    /// `Some(k)`: the CMA-ES converged (`tol_x`) after `k` iterations and the run stopped
+    /// there, before its `iterations`.
+    pub converged_after: Option<usize>,
 }
 
 /// Runs the phase of `config`: PIM tasks on the oracle, or episodes on arms from `factory`.
@@ -196,9 +199,18 @@ pub fn train_with<R: RolloutRunner, E: RolloutRunner>(
             population_size: Some(config.population),
             parent_number: Some(config.elite),
             bounds: Some(Bounds::uniform(n, 0.0, 1.0)),
+            // tol_fun 0 never holds, so a converged step is reported as TolX.
+            stop: StopCriteria {
+                tol_x: config.tol_x,
+                tol_fun: 0.0,
+                ..StopCriteria::default()
+            },
             ..CmaesOptions::new(config.sigma0, derive_seed(config.seed, &[20]))
         },
     )?;
+    // Only a converged step stops a run early: the fitness is noisy, so the other criteria
+    // (stagnating values, conditioning) say nothing about the parameters.
+    let converged = |es: &Cmaes| config.tol_x > 0.0 && es.stop_reason() == Some(StopReason::TolX);
     // Replay: the same seed and the same told values give the same state, bit for bit.
     for (i, rec) in checkpoint.history.iter().enumerate() {
         es.ask();
@@ -207,7 +219,15 @@ pub fn train_with<R: RolloutRunner, E: RolloutRunner>(
     }
 
     let start = Instant::now();
-    for it in checkpoint.history.len()..config.iterations {
+    let mut converged_after = None;
+    for it in checkpoint.history.len()..=config.iterations {
+        if it == config.iterations {
+            break;
+        }
+        if converged(&es) {
+            converged_after = Some(it);
+            break;
+        }
         let t0 = Instant::now();
         let candidates: Vec<Vec<f64>> = es.ask().iter().map(|x| x.as_slice().to_vec()).collect();
         let values: Vec<Vec<f64>> = candidates.iter().map(|u| space.decode(u)).collect();
@@ -258,6 +278,7 @@ pub fn train_with<R: RolloutRunner, E: RolloutRunner>(
         threads,
         wall_s,
         eval_wall_s: t_eval.elapsed().as_secs_f64(),
+        converged_after,
     })
 }
 

@@ -108,3 +108,77 @@ fn the_shipped_pim_phase_beats_the_defaults_on_held_out_tasks() {
     );
     assert!(learned.success_rate > start.success_rate);
 }
+
+/// A smooth deterministic objective over the searched values: the centre of every range is
+/// best.
+struct Bowl(pintwin_slm::ParamSpace);
+
+impl pintwin_slm::RolloutRunner for Bowl {
+    fn run(&self, job: &pintwin_slm::RolloutJob) -> pintwin_slm::RolloutMetrics {
+        let reward = -self
+            .0
+            .dims
+            .iter()
+            .zip(self.0.values_of(&job.params))
+            .map(|(d, v)| ((v - 0.5 * (d.min + d.max)) / (d.max - d.min)).powi(2))
+            .sum::<f64>();
+        pintwin_slm::RolloutMetrics {
+            success: true,
+            outcome: "inserted".into(),
+            attempts: 1,
+            t_insert_s: 0.0,
+            collisions: 0,
+            peak_force_n: 0.0,
+            infeasible_plans: 0,
+            pim_checks: 0,
+            t_comp_s: 0.0,
+            qp_steps: 0,
+            plan_wall_s: 0.0,
+            wall_s: 0.0,
+            reward,
+            note: String::new(),
+        }
+    }
+
+    fn failed_reward(&self) -> f64 {
+        -1.0
+    }
+}
+
+/// A converged search stops before its iteration count, says when, and a resume of its
+/// checkpoint ends at the same place; `tol_x = 0` runs every iteration.
+#[test]
+fn a_converged_search_stops_early_and_resumes_to_the_same_end() {
+    let text = "[train]\nphase = \"occt_sia\"\nscenario = \"../nominal.toml\"\n\
+                population = 6\nelite = 3\neval_rollouts = 2\n";
+    let c = config(&format!("{text}iterations = 400\n"));
+    let bowl = Bowl(c.space.clone());
+    let train = |c: &pintwin_slm::TrainConfig, out: &std::path::Path, resume: bool| {
+        let options = pintwin_slm::TrainOptions {
+            threads: Some(2),
+            out_dir: out.to_owned(),
+            resume,
+        };
+        pintwin_slm::train_with(c, &bowl, &bowl, &options, &mut |_| {}).unwrap()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("early");
+    let o = train(&c, &out, false);
+    let k = o.converged_after.expect("converged before 400 iterations");
+    assert!((2..400).contains(&k), "{k}");
+    assert_eq!(o.history.len(), k);
+    // The mean is at the centre to well within the step.
+    for (d, v) in c.space.dims.iter().zip(&o.values) {
+        assert!(
+            (v - 0.5 * (d.min + d.max)).abs() < 0.01 * (d.max - d.min),
+            "{} = {v}",
+            d.key
+        );
+    }
+    let resumed = train(&c, &out, true);
+    assert_eq!(resumed.converged_after, Some(k));
+    assert_eq!(resumed.params.to_toml(), o.params.to_toml());
+    let all = config(&format!("{text}iterations = {k}\ntol_x = 0\n"));
+    let full = train(&all, &dir.path().join("full"), false);
+    assert_eq!((full.converged_after, full.history.len()), (None, k));
+}

@@ -96,6 +96,8 @@ struct RawTrain {
     also_learn: Vec<String>,
     #[serde(default = "default_tol_x")]
     tol_x: f64,
+    #[serde(default)]
+    uninsertable_fraction: f64,
 }
 
 fn default_sigma0() -> f64 {
@@ -151,6 +153,9 @@ pub struct TrainConfig {
     pub common_worlds: bool,
     /// PIM phase: size of the defective-chip task pool.
     pub tasks: usize,
+    /// PIM phase: the share of the pool (training and held-out) that is un-insertable parts,
+    /// on which the right answer is the verdict (default 0: the paper's pool).
+    pub uninsertable_fraction: f64,
     /// Fine-tuning: searched width as a fraction of the paper's range.
     pub range_fraction: f64,
     /// Held-out rollouts per parameter set in the final evaluation (start against learned);
@@ -232,6 +237,13 @@ impl TrainConfig {
         real_in("sigma0", t.sigma0, 0.0, 1.0)?;
         real_in("rollout_budget_s", t.rollout_budget_s, 0.0, 3600.0)?;
         real_in("range_fraction", t.range_fraction, 0.0, 1.0)?;
+        if !(t.uninsertable_fraction.is_finite() && (0.0..1.0).contains(&t.uninsertable_fraction)) {
+            return Err(invalid(
+                "uninsertable_fraction",
+                t.uninsertable_fraction.to_string(),
+                "must be within [0, 1)",
+            ));
+        }
         if !(t.tol_x.is_finite() && (0.0..=1.0).contains(&t.tol_x)) {
             return Err(invalid(
                 "tol_x",
@@ -298,6 +310,7 @@ impl TrainConfig {
             previous_params,
             common_worlds: t.common_worlds,
             tasks: t.tasks,
+            uninsertable_fraction: t.uninsertable_fraction,
             range_fraction: t.range_fraction,
             eval_rollouts,
             tol_x: t.tol_x,
@@ -311,7 +324,7 @@ impl TrainConfig {
     pub fn fingerprint(&self) -> String {
         format!(
             "phase={} iterations={} population={} elite={} sigma0={:?} seed={} episodes={} \
-             budget={:?} common_worlds={} tasks={} tol_x={:?} space={:?} base={:?} scenario={:?}",
+             budget={:?} common_worlds={} tasks={} uninsertable={:?} tol_x={:?} space={:?} base={:?} scenario={:?}",
             self.phase.name(),
             self.iterations,
             self.population,
@@ -322,6 +335,7 @@ impl TrainConfig {
             self.rollout_budget_s,
             self.common_worlds,
             self.tasks,
+            self.uninsertable_fraction,
             self.tol_x,
             self.space,
             self.base_params,

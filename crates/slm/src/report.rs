@@ -188,6 +188,13 @@ fn report_md(config: &TrainConfig, outcome: &TrainOutcome) -> String {
             config.tol_x
         );
     }
+    if config.phase == crate::Phase::Pim {
+        let _ = writeln!(
+            s,
+            "| task pool | {} tasks, a share of {} un-insertable (right answer: the verdict) |",
+            config.tasks, config.uninsertable_fraction
+        );
+    }
     let _ = writeln!(s, "| seed | {} |", config.seed);
     let _ = writeln!(s, "| rollout budget | {} s |", config.rollout_budget_s);
     let _ = writeln!(s, "| threads | {} |", outcome.threads);

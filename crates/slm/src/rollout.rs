@@ -10,7 +10,7 @@ use pintwin_episode::{
     start_joints,
 };
 use pintwin_kinematics::UrKinematics;
-use pintwin_pim::bench::{BenchConfig, BenchTask, run_task};
+use pintwin_pim::bench::{BenchConfig, BenchTask, TaskKind, run_task};
 use pintwin_pim::{GeometricOracle, PinGeometry, Proposer};
 use serde::{Deserialize, Serialize};
 
@@ -35,8 +35,8 @@ pub const FAILED_INSERTION_REWARD: f64 = -200.0;
 /// trial budget, `-100 - 2 * 20`.
 pub const FAILED_PIM_REWARD: f64 = -100.0 - 2.0 * PIM_MAX_TRIALS as f64;
 
-/// What one rollout measured.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// What one rollout measured (`Default`: nothing measured, a reward of 0).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct RolloutMetrics {
     /// Whether the socket was inserted.
     pub success: bool,
@@ -72,20 +72,10 @@ pub struct RolloutMetrics {
 impl RolloutMetrics {
     fn failed(outcome: &str, note: String, reward: f64) -> Self {
         Self {
-            success: false,
             outcome: outcome.to_owned(),
-            attempts: 0,
-            t_insert_s: 0.0,
-            collisions: 0,
-            peak_force_n: 0.0,
-            infeasible_plans: 0,
-            pim_checks: 0,
-            t_comp_s: 0.0,
-            qp_steps: 0,
-            plan_wall_s: 0.0,
-            wall_s: 0.0,
             reward,
             note,
+            ..Self::default()
         }
     }
 
@@ -159,7 +149,7 @@ pub fn guarded(penalty: f64, f: impl FnOnce() -> RolloutMetrics) -> RolloutMetri
 pub struct PimRunner {
     config: BenchConfig,
     geometry: PinGeometry,
-    tasks: Vec<BenchTask>,
+    tasks: Vec<(BenchTask, TaskKind)>,
     budget_s: f64,
 }
 
@@ -167,20 +157,70 @@ impl PimRunner {
     /// A pool of `tasks` defective-chip tasks drawn from `seed` (the PIM benchmark's task
     /// design), each rollout limited to `budget_s` of modelled compute.
     pub fn new(tasks: usize, seed: u64, budget_s: f64) -> Result<Self, SlmError> {
+        Self::mixed(tasks, 0.0, seed, budget_s)
+    }
+
+    /// A pool of `tasks` tasks of which `round(tasks * uninsertable_fraction)` are
+    /// un-insertable parts (a pin bent beyond twice the clearance,
+    /// [`TaskKind::Uninsertable`]), spread evenly through the pool, the others defective-chip
+    /// tasks as in [`PimRunner::new`] (the same ones for the same seed). On an un-insertable
+    /// part the right answer is the verdict: the rollout succeeds when the PIM judges the part
+    /// un-insertable within the trial budget, `L` being the trials it took.
+    pub fn mixed(
+        tasks: usize,
+        uninsertable_fraction: f64,
+        seed: u64,
+        budget_s: f64,
+    ) -> Result<Self, SlmError> {
+        let f = if uninsertable_fraction.is_finite() {
+            uninsertable_fraction.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let bad = ((tasks as f64 * f).round() as usize).min(tasks);
         let config = BenchConfig {
-            tasks,
+            tasks: tasks - bad,
             seed,
             max_trials: PIM_MAX_TRIALS,
             ..BenchConfig::default()
         };
         let geometry = PinGeometry::new(&config.component, &config.board)?;
-        let tasks = pintwin_pim::bench::tasks(&config)?;
+        let mut good = pintwin_pim::bench::tasks(&config)?.into_iter();
+        let mut uninsertable = if bad > 0 {
+            pintwin_pim::bench::tasks(&BenchConfig {
+                tasks: bad,
+                seed: pintwin_episode::derive_seed(seed, &[31]),
+                kind: TaskKind::Uninsertable,
+                ..config.clone()
+            })?
+        } else {
+            Vec::new()
+        }
+        .into_iter();
+        // Task i is un-insertable where floor(i * bad / tasks) steps up.
+        let pool = (0..tasks)
+            .filter_map(|i| {
+                if (i + 1) * bad / tasks > i * bad / tasks {
+                    uninsertable.next().map(|t| (t, TaskKind::Uninsertable))
+                } else {
+                    good.next().map(|t| (t, TaskKind::Defective))
+                }
+            })
+            .collect();
         Ok(Self {
             config,
             geometry,
-            tasks,
+            tasks: pool,
             budget_s,
         })
+    }
+
+    /// Un-insertable parts in the pool.
+    pub fn uninsertable_count(&self) -> usize {
+        self.tasks
+            .iter()
+            .filter(|(_, k)| *k == TaskKind::Uninsertable)
+            .count()
     }
 
     /// Tasks in the pool.
@@ -189,7 +229,7 @@ impl PimRunner {
     }
 
     fn run_inner(&self, job: &RolloutJob) -> RolloutMetrics {
-        let task = &self.tasks[job.task_index % self.tasks.len()];
+        let (task, kind) = &self.tasks[job.task_index % self.tasks.len()];
         let failed =
             |outcome: &str, note: String| RolloutMetrics::failed(outcome, note, FAILED_PIM_REWARD);
         let oracle =
@@ -210,7 +250,11 @@ impl PimRunner {
         let run = run_task(&mut proposer, &oracle, PIM_MAX_TRIALS);
         let t_comp_s = run.checks as f64 * SECONDS_PER_PIN_CHECK;
         let over_budget = t_comp_s > self.budget_s;
-        let success = run.inserted && !over_budget;
+        let right = match kind {
+            TaskKind::Defective => run.inserted,
+            TaskKind::Uninsertable => run.judged_uninsertable,
+        };
+        let success = right && !over_budget;
         let attempts = if success { run.trials } else { PIM_MAX_TRIALS };
         let fail = if success { 0.0 } else { 1.0 };
         let outcome = if over_budget {
@@ -453,6 +497,62 @@ mod tests {
         });
         assert_eq!(m.outcome, "nan");
         assert_eq!(m.reward, -7.0);
+    }
+
+    #[test]
+    fn a_mixed_pool_rewards_the_right_verdict_on_uninsertable_parts() {
+        let plain = PimRunner::new(7, 3, 10.0).unwrap();
+        let mixed = PimRunner::mixed(10, 0.3, 3, 10.0).unwrap();
+        assert_eq!(
+            (plain.uninsertable_count(), mixed.uninsertable_count()),
+            (0, 3)
+        );
+        assert_eq!(mixed.task_count(), 10);
+        // The defective tasks are the plain pool's, in order; the others are spread out.
+        let good: Vec<&BenchTask> = mixed
+            .tasks
+            .iter()
+            .filter(|(_, k)| *k == TaskKind::Defective)
+            .map(|(t, _)| t)
+            .collect();
+        assert!(good.iter().zip(&plain.tasks).all(|(a, (b, _))| *a == b));
+        let kinds: Vec<bool> = mixed
+            .tasks
+            .iter()
+            .map(|(_, k)| *k == TaskKind::Uninsertable)
+            .collect();
+        assert_eq!(kinds.iter().filter(|&&u| u).count(), 3);
+        assert!(!kinds.windows(2).any(|w| w[0] && w[1]), "{kinds:?}");
+        let index = kinds.iter().position(|&u| u).unwrap();
+        let job = |p_min: f64| RolloutJob {
+            iteration: 0,
+            candidate: 0,
+            episode: 0,
+            params: Params {
+                pim: pintwin_core::PimParams {
+                    min_success_probability: p_min,
+                    ..Params::default().pim
+                },
+                ..Params::default()
+            },
+            world_seed: 0,
+            agent_seed: 5,
+            task_index: index,
+        };
+        // The default threshold judges it within the budget: a success worth -2 L - t_comp.
+        let judged = mixed.run(&job(0.02));
+        assert_eq!(judged.outcome, "uninsertable");
+        assert!(judged.success);
+        assert!(
+            judged.reward > -2.0 * f64::from(PIM_MAX_TRIALS) - 1.0,
+            "{}",
+            judged.reward
+        );
+        // Without a threshold it tries to the end of the budget: a failure.
+        let stubborn = mixed.run(&job(0.0));
+        assert_eq!(stubborn.outcome, "gave_up");
+        assert!(!stubborn.success);
+        assert!(stubborn.reward <= FAILED_PIM_REWARD);
     }
 
     #[test]

@@ -139,9 +139,15 @@ pub fn train<F: ArmFactory>(
 ) -> Result<TrainOutcome, SlmError> {
     match (config.phase, &config.scenario) {
         (Phase::Pim, _) => {
-            let runner = PimRunner::new(config.tasks, config.seed, config.rollout_budget_s)?;
-            let eval = PimRunner::new(
+            let runner = PimRunner::mixed(
+                config.tasks,
+                config.uninsertable_fraction,
+                config.seed,
+                config.rollout_budget_s,
+            )?;
+            let eval = PimRunner::mixed(
                 config.eval_rollouts.max(1),
+                config.uninsertable_fraction,
                 EVALUATION_SEED,
                 config.rollout_budget_s,
             )?;

@@ -126,17 +126,8 @@ impl pintwin_slm::RolloutRunner for Bowl {
             success: true,
             outcome: "inserted".into(),
             attempts: 1,
-            t_insert_s: 0.0,
-            collisions: 0,
-            peak_force_n: 0.0,
-            infeasible_plans: 0,
-            pim_checks: 0,
-            t_comp_s: 0.0,
-            qp_steps: 0,
-            plan_wall_s: 0.0,
-            wall_s: 0.0,
             reward,
-            note: String::new(),
+            ..Default::default()
         }
     }
 

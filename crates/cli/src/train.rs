@@ -130,6 +130,17 @@ pub(crate) fn train(args: &TrainArgs) -> anyhow::Result<ExitCode> {
         ev.learned.success_rate
     );
     println!(
+        "  learned minus start on the same held-out rollouts: {:+.3} (standard error {:.3})",
+        ev.gain, ev.gain_se
+    );
+    if ev.learned_is_worse() {
+        eprintln!(
+            "warning: the learned parameters did worse than the start on the held-out rollouts \
+             (by more than two standard errors); the training fitness was too noisy for this \
+             budget (more episodes per candidate or iterations), so do not use them as they are"
+        );
+    }
+    println!(
         "wrote {}/params.toml, learned.toml, curve.csv, curve.png, report.md",
         args.out.display()
     );

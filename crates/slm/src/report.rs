@@ -265,6 +265,18 @@ fn report_md(config: &TrainConfig, outcome: &TrainOutcome) -> String {
             e.mean_wall_s
         );
     }
+    let _ = writeln!(
+        s,
+        "\nPaired on the same worlds, learned minus start: **{:+.3}** (standard error {:.3}).{}",
+        ev.gain,
+        ev.gain_se,
+        if ev.learned_is_worse() {
+            " **The learned parameters did worse than the start** by more than two standard \
+             errors: the training fitness was too noisy for this budget; do not use them."
+        } else {
+            ""
+        }
+    );
     let (lo, hi) = crate::plot::reward_range(outcome);
     let _ = writeln!(
         s,

@@ -106,6 +106,20 @@ pub struct Evaluation {
     pub start: EvalStats,
     /// The learned parameters.
     pub learned: EvalStats,
+    /// Mean over the held-out rollouts of the learned reward minus the start reward on the
+    /// same world (positive: learning helped).
+    pub gain: f64,
+    /// Standard error of `gain` (the paired differences' sd over `sqrt(rollouts)`; 0 for
+    /// fewer than two rollouts).
+    pub gain_se: f64,
+}
+
+impl Evaluation {
+    /// Whether the learned parameters scored worse than the start by more than two standard
+    /// errors on the held-out rollouts.
+    pub fn learned_is_worse(&self) -> bool {
+        self.gain < -2.0 * self.gain_se
+    }
 }
 
 /// The result of a run.
@@ -345,10 +359,24 @@ fn evaluate<E: RolloutRunner>(
     let metrics: Vec<RolloutMetrics> =
         pool.install(|| jobs.par_iter().map(|j| eval.run(j)).collect());
     let (a, b) = metrics.split_at(k);
+    let d: Vec<f64> = a.iter().zip(b).map(|(s, l)| l.reward - s.reward).collect();
+    let n = d.len() as f64;
+    let gain = if d.is_empty() {
+        0.0
+    } else {
+        d.iter().sum::<f64>() / n
+    };
+    let gain_se = if d.len() < 2 {
+        0.0
+    } else {
+        (d.iter().map(|x| (x - gain).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt()
+    };
     Evaluation {
         rollouts: k,
         start: EvalStats::of(a),
         learned: EvalStats::of(b),
+        gain,
+        gain_se,
     }
 }
 

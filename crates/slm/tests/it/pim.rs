@@ -99,14 +99,18 @@ fn the_shipped_pim_phase_beats_the_defaults_on_held_out_tasks() {
     assert_eq!(c.eval_rollouts, 1000);
     let dir = tempfile::tempdir().unwrap();
     let o = run(&c, &no_arm, 2, dir.path(), false);
-    let (start, learned) = (&o.evaluation.start, &o.evaluation.learned);
+    let ev = &o.evaluation;
+    assert!((ev.gain - (ev.learned.mean_reward - ev.start.mean_reward)).abs() < 1e-9);
+    assert!(ev.gain_se > 0.5 && ev.gain_se < 5.0, "{}", ev.gain_se);
     assert!(
-        learned.mean_reward - start.mean_reward > 4.0 * 1.8,
-        "start {} learned {}",
-        start.mean_reward,
-        learned.mean_reward
+        ev.gain > 4.0 * ev.gain_se,
+        "start {} learned {} (se {})",
+        ev.start.mean_reward,
+        ev.learned.mean_reward,
+        ev.gain_se
     );
-    assert!(learned.success_rate > start.success_rate);
+    assert!(!ev.learned_is_worse());
+    assert!(ev.learned.success_rate > ev.start.success_rate);
 }
 
 /// A smooth deterministic objective over the searched values: the centre of every range is

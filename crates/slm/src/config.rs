@@ -244,6 +244,14 @@ impl TrainConfig {
                 "must be within [0, 1)",
             ));
         }
+        if t.uninsertable_fraction > 0.0 && t.phase.on_arm() {
+            return Err(invalid(
+                "uninsertable_fraction",
+                t.uninsertable_fraction.to_string(),
+                "is a setting of the pim phase's task pool; the twin phases take their parts \
+                 from the scenario",
+            ));
+        }
         if !(t.tol_x.is_finite() && (0.0..=1.0).contains(&t.tol_x)) {
             return Err(invalid(
                 "tol_x",

@@ -1,7 +1,9 @@
 //! Wall time of whole learning phases: `cargo run --release -p pintwin-slm --example
-//! phase_times -- [--threads N] FILE...` runs each training file into `target/phase-times/`
-//! on the rapier twin (as `pintwin train` does, without the safety layers) and prints its
-//! wall time, rollouts per second and the held-out evaluation.
+//! phase_times -- [--threads N] [--iterations K] FILE...` runs each training file into
+//! `target/phase-times/` on the rapier twin (as `pintwin train` does, without the safety
+//! layers) and prints its wall time, rollouts per second and the held-out evaluation.
+//! `--iterations` replaces the files' counts, e.g. the paper's budgets: 250 for
+//! `learn-occt-sia.toml`, 90 for `finetune.toml`.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -17,13 +19,19 @@ fn sim(truth: &WorldTruth, s: &Scenario, q0: Joints, seed: u64) -> Result<SimArm
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args: Vec<String> = std::env::args().skip(1).collect();
-    let mut threads = None;
-    if let Some(i) = args.iter().position(|a| a == "--threads") {
-        threads = args.get(i + 1).and_then(|t| t.parse().ok());
+    let mut take = |key: &str| -> Option<usize> {
+        let i = args.iter().position(|a| a == key)?;
+        let v = args.get(i + 1).and_then(|t| t.parse().ok());
         args.drain(i..(i + 2).min(args.len()));
-    }
+        v
+    };
+    let threads = take("--threads");
+    let iterations = take("--iterations");
     for file in args {
-        let config = TrainConfig::load(&PathBuf::from(&file))?;
+        let mut config = TrainConfig::load(&PathBuf::from(&file))?;
+        if let Some(k) = iterations {
+            config.iterations = k;
+        }
         let stem = PathBuf::from(&file)
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())

@@ -92,15 +92,28 @@ pub const PAPER_PARAMETERS: [ParamSpec; 11] = [
 /// `pim.min_success_probability`: below this best success probability the PIM judges the
 /// part un-insertable. 0 never judges early (the attempt limit ends the task); above 0.05
 /// parts that need many trials are given up far too often.
-pub const PROJECT_PARAMETERS: [ParamSpec; 1] = [row(
-    "pim",
-    "min_success_probability",
-    0.02,
-    0.0,
-    0.05,
-    f64::NAN,
-    false,
-)];
+/// `pim.gross_defect_probability`: the PIM's prior that a part is grossly bent (no offset
+/// inserts it); 0 never suspects it, beyond 0.9 every failure is taken for one.
+pub const PROJECT_PARAMETERS: [ParamSpec; 2] = [
+    row(
+        "pim",
+        "min_success_probability",
+        0.02,
+        0.0,
+        0.05,
+        f64::NAN,
+        false,
+    ),
+    row(
+        "pim",
+        "gross_defect_probability",
+        0.35,
+        0.0,
+        0.9,
+        f64::NAN,
+        false,
+    ),
+];
 
 /// The table row of `module.key`.
 pub fn paper_param(module: &str, key: &str) -> Option<&'static ParamSpec> {
@@ -289,6 +302,13 @@ pub struct PimParams {
     /// Below this best success probability the part is judged un-insertable (project default
     /// 0.02).
     pub min_success_probability: f64,
+    /// Prior probability `q` that the part has a gross defect the defect prior does not
+    /// describe (a pin bent beyond any insertable shape), under which no offset inserts; every
+    /// failure makes it relatively more likely, which is what lets the success probability of
+    /// un-insertable parts fall below `min_success_probability`. Within `[0, 1)`; project
+    /// default 0.35, chosen on the PIM benchmark so that parts with a pin bent beyond twice the
+    /// clearance are judged un-insertable within 20 trials.
+    pub gross_defect_probability: f64,
 }
 
 impl Default for PimParams {
@@ -302,6 +322,7 @@ impl Default for PimParams {
             sigma_x_m: 0.0003,
             sigma_y_m: 0.0003,
             min_success_probability: 0.02,
+            gross_defect_probability: 0.35,
         }
     }
 }
@@ -322,6 +343,14 @@ impl PimParams {
             0.0,
             1.0,
         )?;
+        let q = self.gross_defect_probability;
+        if !(q.is_finite() && (0.0..1.0).contains(&q)) {
+            return Err(SpecError::OutOfRange {
+                key: format!("{prefix}.gross_defect_probability"),
+                value: q,
+                expected: "within [0, 1)".into(),
+            });
+        }
         if self.n_elite > self.n_pop {
             return Err(SpecError::Inconsistent {
                 key: format!("{prefix}.n_elite"),

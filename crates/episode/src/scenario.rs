@@ -468,6 +468,7 @@ overlay_struct!(RawSia => SiaParams {
 overlay_struct!(RawPim => PimParams {
     proposer: pintwin_core::ProposerKind, n_smp: u32, n_gen: u32, n_pop: u32, n_elite: u32,
     sigma_x_m: f64, sigma_y_m: f64, min_success_probability: f64,
+    gross_defect_probability: f64,
 });
 
 #[derive(Debug, Clone, Copy, Default, Deserialize)]
@@ -620,5 +621,25 @@ mod tests {
             OcctParams::alignment_default().b_u_m_s2
         );
         assert_eq!(p.occt.insertion, OcctParams::insertion_default());
+    }
+
+    #[test]
+    fn the_pims_gross_defect_prior_is_a_scenario_key() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/x.toml");
+        let defaults = Scenario::defaults_toml();
+        assert!(
+            defaults.contains("gross_defect_probability = 0.35"),
+            "{defaults}"
+        );
+        let with = |v: &str| defaults.replace("gross_defect_probability = 0.35", v);
+        let s = Scenario::from_toml_str(&path, &with("gross_defect_probability = 0.1")).unwrap();
+        assert_eq!(s.params.pim.gross_defect_probability, 0.1);
+        let e = Scenario::from_toml_str(&path, &with("gross_defect_probability = 1.0"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("pim.gross_defect_probability") && e.contains("[0, 1)"),
+            "{e}"
+        );
     }
 }

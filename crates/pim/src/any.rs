@@ -3,7 +3,7 @@
 use nalgebra::Vector2;
 use pintwin_core::{BoardSpec, ComponentSpec, PimParams, ProposerKind};
 
-use crate::{GoalProposer, Pim, PimError, PimOptions, Proposal, RandomBaseline};
+use crate::{GoalProposer, Pim, PimError, Proposal, RandomBaseline};
 
 /// The PIM or the random baseline, as `params.proposer` says.
 #[derive(Debug, Clone)]
@@ -22,21 +22,8 @@ impl Proposer {
         params: &PimParams,
         seed: u64,
     ) -> Result<Self, PimError> {
-        Self::with_options(component, board, params, PimOptions::default(), seed)
-    }
-
-    /// The same, with explicit PIM options (the baseline ignores them).
-    pub fn with_options(
-        component: &ComponentSpec,
-        board: &BoardSpec,
-        params: &PimParams,
-        options: PimOptions,
-        seed: u64,
-    ) -> Result<Self, PimError> {
         Ok(match params.proposer {
-            ProposerKind::Pim => Self::Pim(Box::new(Pim::with_options(
-                component, board, params, options, seed,
-            )?)),
+            ProposerKind::Pim => Self::Pim(Box::new(Pim::new(component, board, params, seed)?)),
             ProposerKind::Random => {
                 params.validate("pim")?;
                 Self::Random(Box::new(RandomBaseline::new(params, seed)))

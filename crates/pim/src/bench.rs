@@ -10,8 +10,8 @@ use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
 use crate::{
-    DefectModel, GeometricOracle, GoalProposer, PerceptionModel, PimError, PimOptions, PinGeometry,
-    Proposal, Proposer,
+    DefectModel, GeometricOracle, GoalProposer, PerceptionModel, PimError, PinGeometry, Proposal,
+    Proposer,
 };
 
 /// Which tasks the benchmark generates.
@@ -50,8 +50,6 @@ pub struct BenchConfig {
     pub min_bent_pins: usize,
     /// Which tasks to generate.
     pub kind: TaskKind,
-    /// The PIM's options beyond the paper's parameters.
-    pub pim_options: PimOptions,
 }
 
 impl Default for BenchConfig {
@@ -66,7 +64,6 @@ impl Default for BenchConfig {
             true_sigma_xy_m: [0.0003, 0.0003],
             min_bent_pins: 1,
             kind: TaskKind::Defective,
-            pim_options: PimOptions::default(),
         }
     }
 }
@@ -212,13 +209,7 @@ pub fn run(config: &BenchConfig) -> Result<BenchReport, PimError> {
         for (i, task) in tasks.iter().enumerate() {
             let oracle = GeometricOracle::new(&geometry, &task.defects, task.board_offset_xy_m)?;
             let seed = derive_seed(config.seed, i as u64, salt);
-            let mut proposer = Proposer::with_options(
-                &config.component,
-                &config.board,
-                &params,
-                config.pim_options,
-                seed,
-            )?;
+            let mut proposer = Proposer::new(&config.component, &config.board, &params, seed)?;
             runs.push(run_task(&mut proposer, &oracle, config.max_trials));
         }
         stats.push(summarise(&runs, config.max_trials));

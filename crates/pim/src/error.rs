@@ -20,16 +20,6 @@ pub enum PimError {
         /// Pins of the component.
         expected: usize,
     },
-    /// A PIM option is out of range.
-    #[error("pim option {key} = {value} must be {expected}")]
-    Option {
-        /// The option.
-        key: &'static str,
-        /// Its value.
-        value: f64,
-        /// The allowed range.
-        expected: &'static str,
-    },
     /// A benchmark setting is out of range.
     #[error("bench.{key} = {value} must be {expected}")]
     BenchSetting {

@@ -16,26 +16,6 @@ const START_CANDIDATES: usize = 8;
 /// first and the depth only breaks ties (it steers CMA-ES across the count's plateaus).
 const DEPTH_WEIGHT: f64 = 0.5;
 
-/// Settings of the PIM beyond the paper's parameters ([`PimParams`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PimOptions {
-    /// Prior probability `q` that the part has a gross defect the defect prior does not
-    /// describe (a pin bent beyond any insertable shape), under which no offset inserts.
-    /// Every failure makes this hypothesis relatively more likely; it is what lets the success
-    /// probability of un-insertable parts fall below the threshold. Project default 0.35, chosen
-    /// on the benchmark (see the README) so that parts with a pin bent beyond twice the
-    /// clearance are judged un-insertable within 20 trials.
-    pub gross_defect_probability: f64,
-}
-
-impl Default for PimOptions {
-    fn default() -> Self {
-        Self {
-            gross_defect_probability: 0.35,
-        }
-    }
-}
-
 /// The PIM of one component instance in one board placement.
 ///
 /// At construction it draws `N_smp` joint samples of (bent pins from the component's
@@ -54,37 +34,18 @@ pub struct Pim {
     pending: Option<Proposal>,
     search_half_width_m: f64,
     step_m: f64,
-    options: PimOptions,
 }
 
 impl Pim {
-    /// A PIM for `component` in `board` with `params` and default [`PimOptions`], seeded.
+    /// A PIM for `component` in `board` with `params` (its gross-defect prior included),
+    /// seeded.
     pub fn new(
         component: &ComponentSpec,
         board: &BoardSpec,
         params: &PimParams,
         seed: u64,
     ) -> Result<Self, PimError> {
-        Self::with_options(component, board, params, PimOptions::default(), seed)
-    }
-
-    /// A PIM with explicit options.
-    pub fn with_options(
-        component: &ComponentSpec,
-        board: &BoardSpec,
-        params: &PimParams,
-        options: PimOptions,
-        seed: u64,
-    ) -> Result<Self, PimError> {
         params.validate("pim")?;
-        let q = options.gross_defect_probability;
-        if !(0.0..1.0).contains(&q) {
-            return Err(PimError::Option {
-                key: "gross_defect_probability",
-                value: q,
-                expected: "within [0, 1)",
-            });
-        }
         let geometry = PinGeometry::new(component, board)?;
         let defects = DefectModel::new(component.defect_prior.clone(), geometry.pin_count());
         let perception = PerceptionModel::from_params(params);
@@ -108,7 +69,6 @@ impl Pim {
             // Beyond 5 sigma plus the largest bend and the clearance no draw can insert.
             search_half_width_m: 5.0 * sigma_m + component.defect_prior.max_bend_m + c,
             step_m: sigma_m.max(c),
-            options,
         })
     }
 
@@ -135,14 +95,14 @@ impl Pim {
     /// Posterior probability that the part has a gross defect (no offset inserts it), given
     /// the failures so far: `q / ((1 - q) Z + q)`, `Z` the fraction of draws surviving.
     pub fn gross_defect_probability(&self) -> f64 {
-        let q = self.options.gross_defect_probability;
+        let q = self.params.gross_defect_probability;
         let z = self.samples.alive() as f64 / self.samples.drawn().max(1) as f64;
         q / ((1.0 - q) * z + q)
     }
 
     /// P(an offset inserting `feasible` of the draws succeeds | failures so far).
     fn success_probability(&self, feasible: u32) -> f64 {
-        let q = self.options.gross_defect_probability;
+        let q = self.params.gross_defect_probability;
         let n = self.samples.drawn() as f64;
         let alive = self.samples.alive() as f64;
         (1.0 - q) * f64::from(feasible) / ((1.0 - q) * alive + q * n)

@@ -237,11 +237,10 @@ impl PimRunner {
                 Ok(o) => o,
                 Err(e) => return failed("error", format!("oracle: {e}")),
             };
-        let mut proposer = match Proposer::with_options(
+        let mut proposer = match Proposer::new(
             &self.config.component,
             &self.config.board,
             &job.params.pim,
-            self.config.pim_options,
             job.agent_seed,
         ) {
             Ok(p) => p,

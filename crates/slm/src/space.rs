@@ -72,6 +72,7 @@ pub(crate) fn get(params: &Params, spec: &ParamSpec) -> f64 {
         ("pim", "sigma_x_m") => p.sigma_x_m,
         ("pim", "sigma_y_m") => p.sigma_y_m,
         ("pim", "min_success_probability") => p.min_success_probability,
+        ("pim", "gross_defect_probability") => p.gross_defect_probability,
         _ => f64::NAN,
     }
 }
@@ -94,6 +95,7 @@ pub(crate) fn set(params: &mut Params, spec: &ParamSpec, v: f64) {
         ("pim", "sigma_x_m") => p.sigma_x_m = v,
         ("pim", "sigma_y_m") => p.sigma_y_m = v,
         ("pim", "min_success_probability") => p.min_success_probability = v,
+        ("pim", "gross_defect_probability") => p.gross_defect_probability = v,
         _ => {}
     }
 }
@@ -340,8 +342,25 @@ mod tests {
         assert!((d.max - 0.01).abs() < 1e-15);
         assert_eq!(
             project_keys(),
-            vec!["pim.min_success_probability".to_owned()]
+            vec![
+                "pim.min_success_probability".to_owned(),
+                "pim.gross_defect_probability".to_owned()
+            ]
         );
+        // The prior is a row too, read and written through the same keys.
+        let both = ParamSpace::paper(&[
+            "pim.min_success_probability",
+            "pim.gross_defect_probability",
+        ]);
+        let q = both.apply(&Params::default(), &[0.01, 0.2]);
+        assert_eq!(
+            (
+                q.pim.min_success_probability,
+                q.pim.gross_defect_probability
+            ),
+            (0.01, 0.2)
+        );
+        assert_eq!(both.values_of(&q), vec![0.01, 0.2]);
     }
 
     #[test]

@@ -2,7 +2,7 @@
 
 use nalgebra::Vector2;
 use pintwin_core::{BoardSpec, ComponentSpec, PimParams, ProposerKind};
-use pintwin_pim::{GoalProposer, Pim, PimOptions, Proposal, Proposer, RandomBaseline};
+use pintwin_pim::{GoalProposer, Pim, Proposal, Proposer, RandomBaseline};
 
 fn pim(seed: u64) -> Pim {
     Pim::new(
@@ -87,18 +87,15 @@ fn repeated_failures_end_in_an_uninsertable_verdict() {
     assert!(gross.windows(2).all(|w| w[1] >= w[0]));
     assert!(*gross.last().unwrap() > 0.5, "{gross:?}");
     // A threshold of 0 with no gross-defect prior keeps proposing while draws survive.
-    let options = PimOptions {
-        gross_defect_probability: 0.0,
-    };
     let params = PimParams {
         min_success_probability: 0.0,
+        gross_defect_probability: 0.0,
         ..PimParams::default()
     };
-    let mut q = Pim::with_options(
+    let mut q = Pim::new(
         &ComponentSpec::paper_dip8(),
         &BoardSpec::paper_board(),
         &params,
-        options,
         5,
     )
     .unwrap();
@@ -123,14 +120,14 @@ fn invalid_parameters_are_rejected_with_their_key() {
     )
     .unwrap_err();
     assert!(err.to_string().contains("pim.n_elite"), "{err}");
-    let options = PimOptions {
+    let params = PimParams {
         gross_defect_probability: 1.0,
+        ..PimParams::default()
     };
-    let err = Pim::with_options(
+    let err = Pim::new(
         &ComponentSpec::paper_dip8(),
         &BoardSpec::paper_board(),
-        &PimParams::default(),
-        options,
+        &params,
         0,
     )
     .unwrap_err();

@@ -105,6 +105,11 @@ fn rows() -> impl Iterator<Item = &'static ParamSpec> {
     PAPER_PARAMETERS.iter().chain(PROJECT_PARAMETERS.iter())
 }
 
+/// The rows named by `keys`, in the tables' order.
+fn rows_named<'a>(keys: &'a [&str]) -> impl Iterator<Item = &'static ParamSpec> + 'a {
+    rows().filter(|s| keys.contains(&full_key(s).as_str()))
+}
+
 fn spec_of(key: &str) -> Option<&'static ParamSpec> {
     rows().find(|s| full_key(s) == key)
 }
@@ -119,8 +124,7 @@ impl ParamSpace {
     /// The rows named by `keys` (full keys, see [`full_key`]) with the table's ranges, starting
     /// at the table's defaults, in the table's order (the paper's rows, then the project's).
     pub fn paper(keys: &[&str]) -> Self {
-        let dims = rows()
-            .filter(|s| keys.contains(&full_key(s).as_str()))
+        let dims = rows_named(keys)
             .map(|s| Dimension {
                 key: full_key(s),
                 min: s.min,
@@ -137,8 +141,7 @@ impl ParamSpace {
     /// table's range, shifted to keep their width where the table's range ends), starting at
     /// those values.
     pub fn cut_around(previous: &Params, fraction: f64, keys: &[&str]) -> Self {
-        let dims = rows()
-            .filter(|s| keys.contains(&full_key(s).as_str()))
+        let dims = rows_named(keys)
             .map(|s| {
                 let centre = get(previous, s).clamp(s.min, s.max);
                 let width = (s.max - s.min) * fraction;

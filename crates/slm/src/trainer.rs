@@ -240,10 +240,7 @@ pub fn train_with<R: RolloutRunner, E: RolloutRunner>(
 
     let start = Instant::now();
     let mut converged_after = None;
-    for it in checkpoint.history.len()..=config.iterations {
-        if it == config.iterations {
-            break;
-        }
+    for it in checkpoint.history.len()..config.iterations {
         if converged(&es) {
             converged_after = Some(it);
             break;

@@ -1,0 +1,94 @@
+"""The recordings pintwin writes load in rerun itself: `rerun rrd verify` (rerun-sdk, pinned to
+the SDK version the workspace logs with) accepts a run recording and a training recording, and
+refuses a truncated copy, so the check is one that can fail."""
+
+import pathlib
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+
+def _rerun_cli() -> str:
+    """The `rerun` command installed by the pinned rerun-sdk into this interpreter's venv."""
+    exe = pathlib.Path(sys.executable).parent / "rerun"
+    if exe.is_file():
+        return str(exe)
+    found = shutil.which("rerun")
+    if found is None:
+        pytest.fail("the `rerun` command of rerun-sdk is not installed: run `cargo xtask test`")
+    return found
+
+
+def _verify(path: pathlib.Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [_rerun_cli(), "rrd", "verify", str(path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+
+
+def _pintwin(pintwin_bin, root, *args):
+    proc = subprocess.run(
+        [pintwin_bin, *args], cwd=root, capture_output=True, text=True, timeout=300
+    )
+    assert proc.returncode == 0, proc.stderr
+    return proc
+
+
+@pytest.fixture(scope="module")
+def run_recording(pintwin_bin, root, tmp_path_factory) -> pathlib.Path:
+    """A recording of `pintwin run scenarios/bent-pin.toml` (three attempts, bent pins)."""
+    out = tmp_path_factory.mktemp("run") / "bent-pin.rrd"
+    _pintwin(pintwin_bin, root, "run", "scenarios/bent-pin.toml", "--record", str(out))
+    return out
+
+
+@pytest.fixture(scope="module")
+def train_recording(pintwin_bin, root, tmp_path_factory) -> pathlib.Path:
+    """A recording of a short OCCT/SIA training with every rollout as an episode."""
+    tmp = tmp_path_factory.mktemp("train")
+    out = tmp / "train.rrd"
+    _pintwin(
+        pintwin_bin,
+        root,
+        "train",
+        "scenarios/train/learn-occt-sia.toml",
+        "--out",
+        str(tmp / "out"),
+        "--set",
+        "train.iterations=2",
+        "--set",
+        "train.eval_rollouts=2",
+        "--record",
+        str(out),
+        "--record-rollouts",
+        "all",
+    )
+    return out
+
+
+def test_rerun_verifies_a_run_recording(run_recording):
+    assert run_recording.stat().st_size > 10_000
+    proc = _verify(run_recording)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "verified without error" in proc.stdout + proc.stderr
+
+
+def test_rerun_verifies_a_training_recording_with_its_rollouts(train_recording):
+    # Two iterations of six candidates with one episode each, plus the held-out episodes: far
+    # more than the curve alone.
+    assert train_recording.stat().st_size > 1_000_000
+    proc = _verify(train_recording)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "verified without error" in proc.stdout + proc.stderr
+
+
+def test_rerun_refuses_a_truncated_recording(train_recording, tmp_path):
+    cut = tmp_path / "cut.rrd"
+    data = train_recording.read_bytes()
+    cut.write_bytes(data[: len(data) // 2])
+    proc = _verify(cut)
+    assert proc.returncode != 0, proc.stdout + proc.stderr

@@ -34,8 +34,8 @@ fn train(file: &str, out: &Path, extra: &[&str]) -> std::process::Output {
     o
 }
 
-/// The checkpoint's rollouts: (iteration, candidate, episode, reward, failed, values).
-type Row = (usize, usize, usize, f64, bool, Vec<f64>);
+/// The checkpoint's rollouts: (iteration, candidate, episode, reward, failed, values, aborted).
+type Row = (usize, usize, usize, f64, bool, Vec<f64>, bool);
 
 fn history(out: &Path) -> (Vec<Vec<f64>>, Vec<Row>) {
     let cp: serde_json::Value =
@@ -66,6 +66,7 @@ fn history(out: &Path) -> (Vec<Vec<f64>>, Vec<Row>) {
                     .iter()
                     .map(|v| v.as_f64().unwrap())
                     .collect(),
+                !m["note"].as_str().unwrap().is_empty(),
             ));
         }
     }
@@ -92,6 +93,7 @@ fn every_recorded_rollout_is_an_episode_with_its_iteration_candidate_and_reward(
     let d = dir.path();
     let (a, b) = (d.join("a.rrd"), d.join("b.rrd"));
     let best = d.join("best.rrd");
+    let capped = d.join("capped.rrd");
     let all = ["--record-rollouts", "all"];
     train(
         &file,
@@ -118,9 +120,22 @@ fn every_recorded_rollout_is_an_episode_with_its_iteration_candidate_and_reward(
         &["--threads", "2", "--record", best.to_str().unwrap()],
     );
 
+    train(
+        &file,
+        &d.join("capped"),
+        &[
+            "--threads",
+            "2",
+            "--record",
+            capped.to_str().unwrap(),
+            "--record-failed",
+            "1",
+        ],
+    );
+
     // Recording changes no result.
     let (fitness, rows) = history(&d.join("a"));
-    for other in ["b", "plain", "best"] {
+    for other in ["b", "plain", "best", "capped"] {
         let (f, r) = history(&d.join(other));
         assert_eq!((&f, &r), (&fitness, &rows), "{other}");
         assert_eq!(
@@ -140,7 +155,7 @@ fn every_recorded_rollout_is_an_episode_with_its_iteration_candidate_and_reward(
         assert_eq!(r[0].time, None, "{k} is static");
         r[0].values.clone()
     };
-    for (it, c, e, reward, _, values) in &rows {
+    for (it, c, e, reward, _, values, _) in &rows {
         let p = prefix(*it, *c, *e);
         assert_eq!(one(&format!("{p}/reward")), [*reward], "{p}");
         for key in ["pim_n_smp", "pim_n_gen", "pim_n_pop", "pim_n_elite"] {
@@ -213,7 +228,52 @@ fn every_recorded_rollout_is_an_episode_with_its_iteration_candidate_and_reward(
         summarize(&b).unwrap().entities.keys().collect::<Vec<_>>()
     );
 
-    // `best`: the best candidate's best episode per iteration and every failure.
+    // `best`: the best candidate's best episode per iteration and its worst failures, at most
+    // the default cap, or 1 with `--record-failed 1`; the log says how many were left out.
+    let cap = pintwin_slm::DEFAULT_MAX_FAILED_RECORDED;
+    let want = best_set(&fitness, &rows, cap);
+    assert_eq!(
+        recorded(&scalars(&best, pintwin_viz::ITERATION).unwrap()),
+        want
+    );
+    assert!(want.len() < rows.len(), "best recorded every rollout");
+    let want1 = best_set(&fitness, &rows, 1);
+    assert_eq!(
+        recorded(&scalars(&capped, pintwin_viz::ITERATION).unwrap()),
+        want1
+    );
+    let log = &texts(&capped).unwrap()["logs/messages"];
+    assert!(
+        log.iter()
+            .any(|l| l
+                .contains("rollouts recorded: best (the best per iteration and at most 1 failed")),
+        "{log:?}"
+    );
+    let mut capped_any = false;
+    for it in 0..fitness.len() {
+        let failed: Vec<&Row> = rows.iter().filter(|r| r.0 == it && r.4).collect();
+        let kept = failed
+            .iter()
+            .filter(|r| want1.contains(&prefix(r.0, r.1, r.2)))
+            .count();
+        let (n, left_out) = (failed.len(), failed.len() - kept);
+        let says = format!("iteration {it}: {n} failed or aborted rollouts, {kept} recorded");
+        let line = log.iter().find(|l| l.starts_with(&says));
+        if left_out > 0 {
+            capped_any = true;
+            let line = line.unwrap_or_else(|| panic!("no {says:?} in {log:?}"));
+            assert!(line.ends_with(&format!("{left_out} left out")), "{line}");
+        } else {
+            assert!(line.is_none(), "{log:?}");
+        }
+    }
+    assert!(capped_any, "no iteration with more than one failure");
+}
+
+/// What `best` records with at most `cap` failed rollouts per iteration: the best candidate's
+/// best episode and the `cap` worst failures (aborted first, then the lowest reward, then
+/// job order).
+fn best_set(fitness: &[Vec<f64>], rows: &[Row], cap: usize) -> BTreeSet<String> {
     let mut want = BTreeSet::new();
     for (it, f) in fitness.iter().enumerate() {
         let c = (0..f.len()).min_by(|&x, &y| f[x].total_cmp(&f[y])).unwrap();
@@ -226,15 +286,13 @@ fn every_recorded_rollout_is_an_episode_with_its_iteration_candidate_and_reward(
             })
             .unwrap();
         want.insert(prefix(it, c, top.2));
+        let mut failed: Vec<&Row> = rows.iter().filter(|r| r.0 == it && r.4).collect();
+        failed.sort_by(|a, b| b.6.cmp(&a.6).then(a.3.total_cmp(&b.3)));
+        for r in failed.into_iter().take(cap) {
+            want.insert(prefix(r.0, r.1, r.2));
+        }
     }
-    for r in rows.iter().filter(|r| r.4) {
-        want.insert(prefix(r.0, r.1, r.2));
-    }
-    assert_eq!(
-        recorded(&scalars(&best, pintwin_viz::ITERATION).unwrap()),
-        want
-    );
-    assert!(want.len() < rows.len(), "best recorded every rollout");
+    want
 }
 
 #[test]

@@ -55,7 +55,8 @@ enum BenchSetting {
 /// Which rollouts a training recording holds as episodes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum RecordRolloutsArg {
-    /// Per iteration the best candidate's best episode, and every failed or aborted rollout.
+    /// Per iteration the best candidate's best episode, and the worst failed or aborted
+    /// rollouts (at most `--record-failed`).
     Best,
     /// Every rollout.
     All,
@@ -63,12 +64,13 @@ enum RecordRolloutsArg {
     None,
 }
 
-impl From<RecordRolloutsArg> for pintwin_slm::RecordRollouts {
-    fn from(a: RecordRolloutsArg) -> Self {
-        match a {
-            RecordRolloutsArg::Best => Self::Best,
-            RecordRolloutsArg::All => Self::All,
-            RecordRolloutsArg::None => Self::None,
+impl RecordRolloutsArg {
+    /// The policy, `best` recording at most `max_failed` failed rollouts per iteration.
+    fn policy(self, max_failed: usize) -> pintwin_slm::RecordRollouts {
+        match self {
+            Self::Best => pintwin_slm::RecordRollouts::Best { max_failed },
+            Self::All => pintwin_slm::RecordRollouts::All,
+            Self::None => pintwin_slm::RecordRollouts::None,
         }
     }
 }
@@ -170,9 +172,15 @@ enum Command {
         #[arg(long, value_name = "URL")]
         connect: Option<String>,
         /// Which rollouts the recording holds as episodes: `best` (per iteration the best
-        /// candidate's best episode, and every failed or aborted rollout), `all` or `none`.
+        /// candidate's best episode and the worst failed or aborted rollouts, at most
+        /// `--record-failed`; the recording's log says how many it left out), `all` or `none`.
         #[arg(long, value_enum, default_value_t = RecordRolloutsArg::Best)]
         record_rollouts: RecordRolloutsArg,
+        /// With `--record-rollouts best`: failed or aborted rollouts recorded at most per
+        /// iteration and per held-out parameter set, the worst first (aborted, then the lowest
+        /// reward).
+        #[arg(long, value_name = "N", default_value_t = pintwin_slm::DEFAULT_MAX_FAILED_RECORDED)]
+        record_failed: usize,
         /// First run the earlier phases whose results `train.previous_params` names and that
         /// do not exist yet (each from the training file named like its folder, beside FILE).
         #[arg(long)]
@@ -296,6 +304,7 @@ fn main() -> ExitCode {
             record,
             connect,
             record_rollouts,
+            record_failed,
             run_earlier,
         } => train::train(&train::TrainArgs {
             file,
@@ -306,7 +315,7 @@ fn main() -> ExitCode {
             sets,
             record,
             connect,
-            record_rollouts: record_rollouts.into(),
+            record_rollouts: record_rollouts.policy(record_failed),
             run_earlier,
         }),
         Command::Fk { frame, json, q } => kin::fk(&q, frame, json),

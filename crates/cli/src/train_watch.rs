@@ -50,7 +50,7 @@ impl TrainingRecorder {
             time_s: 0.0,
             text: format!(
                 "training {} (phase {}), seed {}: {} iterations x {} candidates x {} episodes; \
-                 learns {}; rollouts recorded: {}",
+                 learns {}; rollouts recorded: {}{}",
                 config.path.display(),
                 config.phase.name(),
                 config.seed,
@@ -58,7 +58,14 @@ impl TrainingRecorder {
                 config.population,
                 config.episodes_per_candidate,
                 names.join(", "),
-                policy.name()
+                policy.name(),
+                match policy {
+                    RecordRollouts::Best { max_failed } => format!(
+                        " (the best per iteration and at most {max_failed} failed or aborted, \
+                         the worst)"
+                    ),
+                    _ => String::new(),
+                }
             ),
         });
         rec.send_training_blueprint();
@@ -89,6 +96,7 @@ impl TrainingRecorder {
             rewards: h.rollouts.iter().map(|r| r.metrics.reward).collect(),
             metrics: h.rollouts.iter().map(metric).collect(),
         });
+        self.say_left_out(&format!("iteration {index}"), &h.rollouts, episodes);
         for e in episodes {
             if let Some(row) = h.rollouts.get(e.index) {
                 let info = info(&self.names, row, None, index);
@@ -116,6 +124,7 @@ impl TrainingRecorder {
                 ev.gain_se,
             ),
         });
+        self.say_left_out("held-out evaluation", rows, episodes);
         for e in episodes {
             if let Some(row) = rows.get(e.index) {
                 let set = if row.candidate == 0 {
@@ -127,6 +136,34 @@ impl TrainingRecorder {
                 self.rec.record_rollout(&info, &e.trace.events);
             }
         }
+    }
+
+    /// Logs how many failed rollouts of `rows` a capped `best` did not record, if any.
+    fn say_left_out(&mut self, what: &str, rows: &[RolloutRow], episodes: &[Episode]) {
+        let RecordRollouts::Best { max_failed } = self.policy else {
+            return;
+        };
+        let left_out = pintwin_slm::failed_left_out(rows, episodes);
+        if left_out == 0 {
+            return;
+        }
+        let failed = rows
+            .iter()
+            .filter(|r| pintwin_slm::rollout_failed(&r.metrics))
+            .count();
+        self.rec.observe(&Event::Log {
+            time_s: 0.0,
+            text: format!(
+                "{what}: {failed} failed or aborted rollouts, {} recorded (the worst, at most \
+                 {max_failed}{}), {left_out} left out",
+                failed - left_out,
+                if what.starts_with("held") {
+                    " per parameter set"
+                } else {
+                    ""
+                }
+            ),
+        });
     }
 
     /// Flushes what was logged to the file (a run that dies later keeps it).

@@ -15,7 +15,10 @@ mod trainer;
 pub use checkpoint::{CHECKPOINT_VERSION, Checkpoint, IterationRecord, RolloutRow, write_atomic};
 pub use config::{Phase, TrainConfig, earlier_phase, missing_previous_params};
 pub use error::SlmError;
-pub use monitor::{Episode, Monitor, ProgressFn, RecordRollouts, Trace};
+pub use monitor::{
+    DEFAULT_MAX_FAILED_RECORDED, Episode, Monitor, ProgressFn, RecordRollouts, Trace,
+    failed_left_out, rollout_failed,
+};
 pub use plot::{learning_curve, reward_range};
 pub use report::{correlation_table, curve_csv, pearson, timing_csv, write_outputs};
 pub use rollout::{

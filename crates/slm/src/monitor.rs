@@ -11,18 +11,33 @@ use pintwin_core::{Event, EventLog};
 use crate::{Evaluation, IterationRecord, Progress, RolloutJob, RolloutMetrics, RolloutRow};
 use crate::{RolloutRunner, SlmError};
 
+/// How many failed or aborted rollouts `best` records per iteration (and per parameter set of
+/// the held-out evaluation) unless told otherwise (`pintwin train --record-failed`).
+pub const DEFAULT_MAX_FAILED_RECORDED: usize = 5;
+
 /// Which rollouts a run records as episodes (`pintwin train --record-rollouts`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum RecordRollouts {
     /// None: the learning curve alone.
     None,
-    /// Per iteration the best candidate's best episode, and every failed or aborted rollout;
-    /// of the held-out evaluation, the first world of each parameter set and every failed or
-    /// aborted rollout.
-    #[default]
-    Best,
+    /// Per iteration the best candidate's best episode and the `max_failed` worst failed or
+    /// aborted rollouts; of the held-out evaluation, the first world of each parameter set and
+    /// that set's `max_failed` worst failed or aborted rollouts. Worst: aborted before failed,
+    /// then the lowest reward, then the first in job order.
+    Best {
+        /// Failed or aborted rollouts recorded at most per iteration (per evaluation set).
+        max_failed: usize,
+    },
     /// Every rollout.
     All,
+}
+
+impl Default for RecordRollouts {
+    fn default() -> Self {
+        Self::Best {
+            max_failed: DEFAULT_MAX_FAILED_RECORDED,
+        }
+    }
 }
 
 impl RecordRollouts {
@@ -30,7 +45,7 @@ impl RecordRollouts {
     pub fn name(self) -> &'static str {
         match self {
             Self::None => "none",
-            Self::Best => "best",
+            Self::Best { .. } => "best",
             Self::All => "all",
         }
     }
@@ -124,8 +139,30 @@ pub(crate) fn run_batch<R: RolloutRunner + ?Sized>(
 }
 
 /// Whether a rollout failed (no success) or was aborted (a note says why).
-fn failed(m: &RolloutMetrics) -> bool {
+pub fn rollout_failed(m: &RolloutMetrics) -> bool {
     !m.success || !m.note.is_empty()
+}
+
+/// The failed or aborted rows among `rows` (indices, filtered by `of`) that `best` records:
+/// the `max_failed` worst (aborted first, then the lowest reward, then job order).
+fn worst_failed(
+    rows: &[RolloutRow],
+    max_failed: usize,
+    of: impl Fn(&RolloutRow) -> bool,
+) -> Vec<usize> {
+    let mut failed: Vec<usize> = (0..rows.len())
+        .filter(|&i| of(&rows[i]) && rollout_failed(&rows[i].metrics))
+        .collect();
+    failed.sort_by(|&a, &b| {
+        let (ma, mb) = (&rows[a].metrics, &rows[b].metrics);
+        ma.note
+            .is_empty()
+            .cmp(&mb.note.is_empty())
+            .then(ma.reward.total_cmp(&mb.reward))
+            .then(a.cmp(&b))
+    });
+    failed.truncate(max_failed);
+    failed
 }
 
 /// The episodes `policy` keeps of one iteration: `best` is the best candidate's index.
@@ -145,8 +182,12 @@ pub(crate) fn keep_training(
             _ => Some((i, r.metrics.reward)),
         })
         .map(|(i, _)| i);
-    keep(policy, rows, traces, |i, r| {
-        Some(i) == best_row || failed(&r.metrics)
+    let worst = match policy {
+        RecordRollouts::Best { max_failed } => worst_failed(rows, max_failed, |_| true),
+        _ => Vec::new(),
+    };
+    keep(policy, traces, |i| {
+        Some(i) == best_row || worst.contains(&i)
     })
 }
 
@@ -156,16 +197,38 @@ pub(crate) fn keep_evaluation(
     rows: &[RolloutRow],
     traces: Vec<Option<Trace>>,
 ) -> Vec<Episode> {
-    keep(policy, rows, traces, |_, r| {
-        r.episode == 0 || failed(&r.metrics)
+    let mut worst = Vec::new();
+    if let RecordRollouts::Best { max_failed } = policy {
+        let mut sets: Vec<usize> = rows.iter().map(|r| r.candidate).collect();
+        sets.sort_unstable();
+        sets.dedup();
+        for set in sets {
+            worst.extend(worst_failed(rows, max_failed, |r| r.candidate == set));
+        }
+    }
+    keep(policy, traces, |i| {
+        rows[i].episode == 0 || worst.contains(&i)
     })
+}
+
+/// How many failed or aborted rows of `rows` are not among `episodes`: what a capped `best`
+/// left out.
+pub fn failed_left_out(rows: &[RolloutRow], episodes: &[Episode]) -> usize {
+    let failed = rows.iter().filter(|r| rollout_failed(&r.metrics)).count();
+    let recorded = episodes
+        .iter()
+        .filter(|e| {
+            rows.get(e.index)
+                .is_some_and(|r| rollout_failed(&r.metrics))
+        })
+        .count();
+    failed.saturating_sub(recorded)
 }
 
 fn keep(
     policy: RecordRollouts,
-    rows: &[RolloutRow],
     traces: Vec<Option<Trace>>,
-    best: impl Fn(usize, &RolloutRow) -> bool,
+    best: impl Fn(usize) -> bool,
 ) -> Vec<Episode> {
     traces
         .into_iter()
@@ -174,7 +237,7 @@ fn keep(
             let wanted = match policy {
                 RecordRollouts::None => false,
                 RecordRollouts::All => true,
-                RecordRollouts::Best => best(i, &rows[i]),
+                RecordRollouts::Best { .. } => best(i),
             };
             Some(Episode {
                 index: i,
@@ -202,6 +265,10 @@ mod tests {
         }
     }
 
+    fn indices(episodes: &[Episode]) -> Vec<usize> {
+        episodes.iter().map(|e| e.index).collect()
+    }
+
     #[test]
     fn best_keeps_the_best_candidates_best_episode_and_every_failure() {
         let rows = [
@@ -212,19 +279,41 @@ mod tests {
             row(2, 0, -1.0, true),
         ];
         let traces = || vec![Some(Trace::default()); rows.len()];
-        let kept = |p| -> Vec<usize> {
-            keep_training(p, &rows, 1, traces())
-                .iter()
-                .map(|e| e.index)
-                .collect()
-        };
-        assert_eq!(kept(RecordRollouts::Best), [1, 3]);
+        let kept = |p| indices(&keep_training(p, &rows, 1, traces()));
+        assert_eq!(kept(RecordRollouts::default()), [1, 3]);
         assert_eq!(kept(RecordRollouts::All), [0, 1, 2, 3, 4]);
         assert!(kept(RecordRollouts::None).is_empty());
-        let eval: Vec<usize> = keep_evaluation(RecordRollouts::Best, &rows, traces())
-            .iter()
-            .map(|e| e.index)
-            .collect();
-        assert_eq!(eval, [0, 1, 2, 4]);
+        let eval = keep_evaluation(RecordRollouts::default(), &rows, traces());
+        assert_eq!(indices(&eval), [0, 1, 2, 4]);
+        assert_eq!(failed_left_out(&rows, &eval), 0);
+    }
+
+    #[test]
+    fn best_records_only_the_worst_failures_up_to_its_cap() {
+        let mut rows = vec![
+            row(0, 0, -50.0, false),
+            row(0, 1, -120.0, false),
+            row(1, 0, -1.0, true),
+            row(1, 1, -80.0, false),
+            row(2, 0, -10.0, true),
+            row(2, 1, -120.0, false),
+        ];
+        // An aborted rollout counts as worse than any failed one, whatever its reward.
+        rows[4].metrics.note = "timeout".into();
+        let traces = || vec![Some(Trace::default()); rows.len()];
+        let best = |max_failed| RecordRollouts::Best { max_failed };
+        let kept = |p| keep_training(p, &rows, 1, traces());
+        // Worst first: the aborted 4, then -120 (1 before 5 in job order), -80, -50.
+        assert_eq!(indices(&kept(best(2))), [1, 2, 4]);
+        assert_eq!(failed_left_out(&rows, &kept(best(2))), 3);
+        assert_eq!(indices(&kept(best(3))), [1, 2, 4, 5]);
+        assert_eq!(indices(&kept(best(0))), [2]);
+        assert_eq!(failed_left_out(&rows, &kept(best(0))), 5);
+        assert_eq!(indices(&kept(best(9))), [0, 1, 2, 3, 4, 5]);
+        assert_eq!(failed_left_out(&rows, &kept(best(9))), 0);
+        // The evaluation caps each parameter set (candidate) on its own.
+        let eval = keep_evaluation(best(1), &rows, traces());
+        assert_eq!(indices(&eval), [0, 1, 2, 3, 4]);
+        assert_eq!(failed_left_out(&rows, &eval), 1);
     }
 }

@@ -207,7 +207,7 @@ fn info<'a>(
         candidate: row.candidate,
         episode: row.episode,
         reward: row.metrics.reward,
-        outcome: &row.metrics.outcome,
+        outcome: row.metrics.outcome,
         note: &row.metrics.note,
         names,
         values: &row.values,

@@ -4,6 +4,7 @@ pub mod arm;
 pub mod error;
 pub mod fs;
 pub mod observer;
+pub mod outcome;
 pub mod params;
 pub mod pose;
 pub mod safety;
@@ -19,6 +20,7 @@ pub use fs::write_atomic;
 pub use observer::{
     AttemptOutcome, Event, EventLog, GoalKind, NullObserver, Observer, PlanSummary,
 };
+pub use outcome::{AttemptStatus, EpisodeOutcome, RolloutOutcome, SiaStateKind, UnknownName};
 pub use params::{
     OcctParams, PAPER_PARAMETERS, PROJECT_PARAMETERS, ParamSpec, PimParams, ProposerKind,
     SiaParams, TwinParams,

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::{ArmState, PinDefects, Pose, Task, Wrench};
+use crate::{ArmState, PinDefects, Pose, SiaStateKind, Task, Wrench};
 
 /// Which SIA goal a pose is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -88,9 +88,9 @@ pub enum Event {
         /// Time (s).
         time_s: f64,
         /// State left.
-        from: String,
+        from: SiaStateKind,
         /// State entered.
-        to: String,
+        to: SiaStateKind,
         /// Why.
         reason: String,
     },

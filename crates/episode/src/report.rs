@@ -1,5 +1,6 @@
 //! The episode report and the paper's two rewards.
 
+use pintwin_core::{AttemptStatus, EpisodeOutcome, SiaStateKind};
 use serde::{Deserialize, Serialize};
 
 /// Deterministic compute cost of one geometric pin check (s): the unit that turns the PIM's
@@ -71,7 +72,7 @@ pub struct AttemptReport {
     pub success_probability: f64,
     /// `inserted`, `collision`, `out_of_tolerance` or `infeasible` (or `open` if the episode
     /// stopped during it).
-    pub outcome: String,
+    pub outcome: AttemptStatus,
     /// Largest wrist force during the attempt (N).
     pub peak_force_n: f64,
     /// Time in the insertion state during the attempt (s).
@@ -88,7 +89,7 @@ pub struct TracePoint {
     /// Wrist force magnitude (N).
     pub force_n: f64,
     /// The agent's state.
-    pub state: String,
+    pub state: SiaStateKind,
 }
 
 /// Everything one episode measured.
@@ -96,8 +97,8 @@ pub struct TracePoint {
 pub struct EpisodeReport {
     /// Whether the socket was inserted.
     pub success: bool,
-    /// `inserted`, `uninsertable`, `gave_up` or `timeout`.
-    pub outcome: String,
+    /// `inserted`, `inserted, N pins damaged`, `uninsertable`, `gave_up` or `timeout`.
+    pub outcome: EpisodeOutcome,
     /// Why the episode ended, in words.
     pub reason: String,
     /// Insertion attempts made.
@@ -149,7 +150,7 @@ impl EpisodeReport {
         self.damaged_pins = Some(damaged);
         if damaged > 0 && self.success {
             self.success = false;
-            self.outcome = format!("inserted, {damaged} pins damaged");
+            self.outcome = EpisodeOutcome::InsertedDamaged { pins: damaged };
         }
     }
 
@@ -215,7 +216,7 @@ mod tests {
     fn inserted() -> EpisodeReport {
         let mut r = EpisodeReport {
             success: true,
-            outcome: "inserted".into(),
+            outcome: EpisodeOutcome::Inserted,
             reason: "socket inserted".into(),
             attempts: 1,
             t_insert_s: 1.5,
@@ -246,12 +247,12 @@ mod tests {
         let mut clean = inserted();
         clean.record_damaged_pins(0);
         assert!(clean.success);
-        assert_eq!(clean.outcome, "inserted");
+        assert_eq!(clean.outcome, EpisodeOutcome::Inserted);
         let mut damaged = inserted();
         damaged.record_damaged_pins(2);
         damaged.compute_rewards();
         assert!(!damaged.success);
-        assert_eq!(damaged.outcome, "inserted, 2 pins damaged");
+        assert_eq!(damaged.outcome, EpisodeOutcome::InsertedDamaged { pins: 2 });
         assert_eq!(damaged.damaged_pins, Some(2));
         // The failure term of both rewards (-100 1_fail).
         assert!((clean.reward_insertion - damaged.reward_insertion - 100.0).abs() < 1e-9);

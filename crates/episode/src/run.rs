@@ -3,8 +3,8 @@
 
 use nalgebra::Vector2;
 use pintwin_core::{
-    Arm, ArmCommand, ArmState, AttemptOutcome, Event, ForceTorqueSensor, GoalKind, Joints,
-    Observer, PlanSummary, Pose, Task,
+    Arm, ArmCommand, ArmState, AttemptOutcome, AttemptStatus, EpisodeOutcome, Event,
+    ForceTorqueSensor, GoalKind, Joints, Observer, PlanSummary, Pose, Task,
 };
 use pintwin_kinematics::{IkOutcome, READY_Q_RAD, UrKinematics};
 use pintwin_occt::{Tracker, TrackerOptions, TrackerOutput};
@@ -179,7 +179,7 @@ impl<'a, A: Arm + ForceTorqueSensor + ?Sized> Episode<'a, A> {
                     time_s: now_s - self.t0_s,
                     tool_xyz_m: state.world_from_tool.translation.vector.into(),
                     force_n,
-                    state: self.sia.state().name().to_owned(),
+                    state: self.sia.state().kind(),
                 });
                 self.agent_tick(&state, force_n, collision, proposer, observer)?;
                 if self.sia.is_done() {
@@ -404,20 +404,28 @@ impl<'a, A: Arm + ForceTorqueSensor + ?Sized> Episode<'a, A> {
         let (success, outcome, reason) = match self.sia.outcome() {
             _ if timed_out => (
                 false,
-                "timeout",
+                EpisodeOutcome::Timeout,
                 format!("no verdict after {} s", self.options.max_duration_s),
             ),
-            Some(SiaOutcome::Inserted) => (true, "inserted", "socket inserted".to_owned()),
-            Some(SiaOutcome::GaveUp { reason }) => (false, "gave_up", reason.to_string()),
+            Some(SiaOutcome::Inserted) => {
+                (true, EpisodeOutcome::Inserted, "socket inserted".to_owned())
+            }
+            Some(SiaOutcome::GaveUp { reason }) => {
+                (false, EpisodeOutcome::GaveUp, reason.to_string())
+            }
             Some(SiaOutcome::Uninsertable { probability }) => (
                 false,
-                "uninsertable",
+                EpisodeOutcome::Uninsertable,
                 format!(
                     "best success probability {probability:.4} is below {}",
                     self.params.pim.min_success_probability
                 ),
             ),
-            None => (false, "gave_up", "the agent did not finish".to_owned()),
+            None => (
+                false,
+                EpisodeOutcome::GaveUp,
+                "the agent did not finish".to_owned(),
+            ),
         };
         let attempt_log = stats
             .records
@@ -429,15 +437,16 @@ impl<'a, A: Arm + ForceTorqueSensor + ?Sized> Episode<'a, A> {
                     goal_offset_xy_m: [o.x, o.y],
                     success_probability: r.success_probability,
                     outcome: match r.result {
-                        None => "open",
-                        Some(pintwin_sia::AttemptResult::Inserted) => "inserted",
-                        Some(pintwin_sia::AttemptResult::Collision { .. }) => "collision",
-                        Some(pintwin_sia::AttemptResult::OutOfTolerance { .. }) => {
-                            "out_of_tolerance"
+                        None => AttemptStatus::Open,
+                        Some(pintwin_sia::AttemptResult::Inserted) => AttemptStatus::Inserted,
+                        Some(pintwin_sia::AttemptResult::Collision { .. }) => {
+                            AttemptStatus::Collision
                         }
-                        Some(pintwin_sia::AttemptResult::Infeasible) => "infeasible",
-                    }
-                    .to_owned(),
+                        Some(pintwin_sia::AttemptResult::OutOfTolerance { .. }) => {
+                            AttemptStatus::OutOfTolerance
+                        }
+                        Some(pintwin_sia::AttemptResult::Infeasible) => AttemptStatus::Infeasible,
+                    },
                     peak_force_n: r.peak_force_n,
                     insertion_time_s: r.insertion_time_s,
                 }
@@ -446,7 +455,7 @@ impl<'a, A: Arm + ForceTorqueSensor + ?Sized> Episode<'a, A> {
         let pim_checks = proposer.compute_checks();
         let mut report = EpisodeReport {
             success,
-            outcome: outcome.to_owned(),
+            outcome,
             reason,
             attempts: stats.attempts,
             t_insert_s: self.sia.time_in_insertion_s() + self.insertion_compute_s,

@@ -57,6 +57,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let mut pim = Pim::new(&config.component, &config.board, &params, 1000 + i as u64)?;
         let mut lines = Vec::new();
         let mut end = "budget";
+        let mut inserted = false;
         let mut trials = 0;
         while trials < config.max_trials {
             let at_truth = pim.inserting_draws(best);
@@ -86,20 +87,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                         oracle.margin_m(u) * 1e3
                     ));
                     if oracle.inserts(u) {
-                        end = "inserted";
+                        (end, inserted) = ("inserted", true);
                         break;
                     }
                     pim.report_failure(u);
                 }
             }
         }
-        let counted = if end == "inserted" {
-            trials
-        } else {
-            config.max_trials
-        };
+        let counted = if inserted { trials } else { config.max_trials };
         histogram[(counted as usize).min(21)] += 1;
-        if end != "inserted" && !quiet {
+        if !inserted && !quiet {
             println!(
                 "task {i}: {end} after {trials} trials; board ({:+.3}, {:+.3}) mm, bent {:?} \
                  mm, best fit ({:+.3}, {:+.3}) mm margin {:+.3} mm",

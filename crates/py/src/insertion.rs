@@ -45,7 +45,7 @@ struct Live {
     infeasible: u32,
     lifting: bool,
     done: bool,
-    outcome: &'static str,
+    outcome: EnvOutcome,
     reason: String,
     /// The PIM (or the scenario's proposer) under the policy.
     proposer: Proposer,
@@ -56,10 +56,30 @@ struct Live {
     failed_at: Option<Vector2<f64>>,
 }
 
+/// How the environment's episode stands, as a step's `info["outcome"]` spells it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+enum EnvOutcome {
+    /// Not finished.
+    Running,
+    /// Every pin through the board.
+    Inserted,
+    /// The PIM judged the part un-insertable.
+    Uninsertable,
+    /// The SIA's attempt budget is spent.
+    GaveUp,
+    /// No insertion within the time limit.
+    Timeout,
+    /// The tracker failed.
+    Error,
+    /// A safety limit stopped the arm.
+    SafetyStop,
+}
+
 /// What a step reports beside the observation.
 #[derive(Serialize)]
 struct Info<'a> {
-    outcome: &'a str,
+    outcome: EnvOutcome,
     reason: &'a str,
     time_s: f64,
     attempts: u32,
@@ -160,7 +180,7 @@ impl InsertionCore {
             infeasible: 0,
             lifting: false,
             done: false,
-            outcome: "running",
+            outcome: EnvOutcome::Running,
             reason: String::new(),
             proposer,
             proposal,
@@ -203,7 +223,8 @@ impl InsertionCore {
         let pins = arms::sim_inner(&live.arm).pins_through_board();
         let mut terminated = live.done;
         if !terminated && pins == live.task.component.pin_count() {
-            (live.outcome, live.reason) = ("inserted", "every pin through the board".into());
+            (live.outcome, live.reason) =
+                (EnvOutcome::Inserted, "every pin through the board".into());
             terminated = true;
         } else if let (
             false,
@@ -212,20 +233,21 @@ impl InsertionCore {
             },
         ) = (terminated, live.proposal)
         {
-            live.outcome = "uninsertable";
+            live.outcome = EnvOutcome::Uninsertable;
             live.reason = format!(
                 "best success probability {p:.4} is below {}",
                 self.scenario.params.pim.min_success_probability
             );
             terminated = true;
         } else if !terminated && live.attempts >= sia.max_attempts {
-            live.outcome = "gave_up";
+            live.outcome = EnvOutcome::GaveUp;
             live.reason = format!("{} attempts, the SIA's budget", live.attempts);
             terminated = true;
         }
         let truncated = !terminated && elapsed_s >= max_s;
         if truncated {
-            (live.outcome, live.reason) = ("timeout", format!("no insertion after {max_s} s"));
+            (live.outcome, live.reason) =
+                (EnvOutcome::Timeout, format!("no insertion after {max_s} s"));
         }
         live.done = terminated || truncated;
         let mut reward = -(elapsed_s.powi(2) - before.0.powi(2))
@@ -234,7 +256,7 @@ impl InsertionCore {
         if live.infeasible > 0 && !before.3 {
             reward -= 100.0;
         }
-        if live.done && live.outcome != "inserted" {
+        if live.done && live.outcome != EnvOutcome::Inserted {
             reward -= 100.0;
         }
         if live.done {
@@ -320,7 +342,7 @@ fn advance(live: &mut Live, action: [f64; 3], step_s: f64, threshold_n: f64, lif
     match live.tracker.update(now_s, &live.goal, &live.state) {
         Ok(out) if out.infeasible => live.infeasible += 1,
         Ok(_) => {}
-        Err(e) => return stop(live, "error", format!("OCCT: {e}")),
+        Err(e) => return stop(live, EnvOutcome::Error, format!("OCCT: {e}")),
     }
     let until_s = now_s + step_s - 1e-9;
     while live.state.time_s < until_s {
@@ -336,7 +358,7 @@ fn advance(live: &mut Live, action: [f64; 3], step_s: f64, threshold_n: f64, lif
             .and_then(|s| live.arm.read_wrench().map(|w| (s, w)));
         match r {
             Ok((s, w)) => (live.state, live.wrench) = (s, w),
-            Err(e) => return stop(live, "safety_stop", e.to_string()),
+            Err(e) => return stop(live, EnvOutcome::SafetyStop, e.to_string()),
         }
         let force_n = live.wrench.force_norm_n();
         if force_n.is_finite() {
@@ -356,7 +378,7 @@ fn advance(live: &mut Live, action: [f64; 3], step_s: f64, threshold_n: f64, lif
     }
 }
 
-fn stop(live: &mut Live, outcome: &'static str, reason: String) {
+fn stop(live: &mut Live, outcome: EnvOutcome, reason: String) {
     live.outcome = outcome;
     live.reason = reason;
     live.done = true;

@@ -170,7 +170,7 @@ impl Sia {
     fn unexpected(&self, input: &'static str) -> SiaError {
         SiaError::UnexpectedInput {
             input,
-            state: self.state.name(),
+            state: self.state.kind(),
         }
     }
 
@@ -470,8 +470,8 @@ impl Sia {
         self.state = to;
         out.events.push(Event::SiaTransition {
             time_s: now,
-            from: from.name().to_owned(),
-            to: to.name().to_owned(),
+            from: from.kind(),
+            to: to.kind(),
             reason,
         });
     }

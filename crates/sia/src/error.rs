@@ -1,6 +1,6 @@
 //! Errors of the agent: bad configuration and inputs that make no sense in the current state.
 
-use pintwin_core::SpecError;
+use pintwin_core::{SiaStateKind, SpecError};
 
 /// What can go wrong when configuring or driving the agent.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -14,8 +14,8 @@ pub enum SiaError {
     UnexpectedInput {
         /// The input's name.
         input: &'static str,
-        /// The state's name.
-        state: &'static str,
+        /// The state.
+        state: SiaStateKind,
     },
     /// A tick's time is not finite or earlier than the previous tick's.
     #[error("tick time {time_s} s is not finite or earlier than the previous {previous_s} s")]

@@ -2,6 +2,7 @@
 
 use std::fmt;
 
+use pintwin_core::SiaStateKind;
 use serde::{Deserialize, Serialize};
 
 /// A state of the safe insertion agent.
@@ -24,18 +25,23 @@ pub enum SiaState {
 }
 
 impl SiaState {
-    /// Short lower-case name, as used in [`pintwin_core::Event::SiaTransition`].
-    pub fn name(&self) -> &'static str {
+    /// The state's name without its data, as in [`pintwin_core::Event::SiaTransition`].
+    pub fn kind(&self) -> SiaStateKind {
         match self {
-            Self::Init => "init",
-            Self::Alignment => "alignment",
-            Self::Insertion => "insertion",
-            Self::Safe => "safe",
-            Self::Release => "release",
-            Self::Done(SiaOutcome::Inserted) => "done_inserted",
-            Self::Done(SiaOutcome::GaveUp { .. }) => "done_gave_up",
-            Self::Done(SiaOutcome::Uninsertable { .. }) => "done_uninsertable",
+            Self::Init => SiaStateKind::Init,
+            Self::Alignment => SiaStateKind::Alignment,
+            Self::Insertion => SiaStateKind::Insertion,
+            Self::Safe => SiaStateKind::Safe,
+            Self::Release => SiaStateKind::Release,
+            Self::Done(SiaOutcome::Inserted) => SiaStateKind::DoneInserted,
+            Self::Done(SiaOutcome::GaveUp { .. }) => SiaStateKind::DoneGaveUp,
+            Self::Done(SiaOutcome::Uninsertable { .. }) => SiaStateKind::DoneUninsertable,
         }
+    }
+
+    /// Short lower-case name ([`SiaStateKind::name`]).
+    pub fn name(&self) -> &'static str {
+        self.kind().name()
     }
 
     /// Whether the arm moves towards a goal in this state (collisions are watched).

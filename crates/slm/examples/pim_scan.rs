@@ -8,6 +8,7 @@
 //! `pintwin train` run with `eval_rollouts = 1000` exactly. The PIM phase's landscape was
 //! measured with it (see the README).
 
+use pintwin_core::{EpisodeOutcome, RolloutOutcome};
 use pintwin_episode::{Params, derive_seed};
 use pintwin_slm::{PimRunner, RolloutJob, RolloutMetrics, RolloutRunner};
 use rayon::prelude::*;
@@ -89,7 +90,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         if first.is_none() {
             first = Some(r.clone());
         }
-        let count = |o: &str| m.iter().filter(|x| x.outcome == o).count();
+        let count = |o: EpisodeOutcome| {
+            m.iter()
+                .filter(|x| x.outcome == RolloutOutcome::Episode(o))
+                .count()
+        };
         let trials = m.iter().map(|x| f64::from(x.attempts)).sum::<f64>() / n;
         let t_comp = m.iter().map(|x| x.t_comp_s).sum::<f64>() / n;
         println!(
@@ -98,9 +103,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 "{},{},{},{},{}",
                 s[0], s[1], s[2], s[3], params.pim.min_success_probability
             ),
-            count("inserted"),
-            count("uninsertable"),
-            count("gave_up"),
+            count(EpisodeOutcome::Inserted),
+            count(EpisodeOutcome::Uninsertable),
+            count(EpisodeOutcome::GaveUp),
             t0.elapsed().as_secs_f64()
         );
     }

@@ -128,7 +128,7 @@ impl<X: Executor> RolloutRunner for External<'_, X> {
         match self.batch(std::slice::from_ref(job)) {
             Ok(mut m) => m.remove(0),
             Err(e) => RolloutMetrics {
-                outcome: "error".into(),
+                outcome: pintwin_core::RolloutOutcome::Error,
                 reward: self.failed_reward,
                 note: e.to_string(),
                 ..RolloutMetrics::default()

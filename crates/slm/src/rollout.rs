@@ -4,7 +4,10 @@
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::time::Instant;
 
-use pintwin_core::{Arm, ForceTorqueSensor, Joints, NullObserver, Observer, WorldTruth};
+use pintwin_core::{
+    Arm, EpisodeOutcome, ForceTorqueSensor, Joints, NullObserver, Observer, RolloutOutcome,
+    WorldTruth,
+};
 use pintwin_episode::{
     EpisodeOptions, EpisodeSeeds, EpisodeSetup, Params, Scenario, pim_reward,
     report::SECONDS_PER_PIN_CHECK, run_episode,
@@ -32,9 +35,9 @@ pub const FAILED_PIM_REWARD: f64 = -100.0 - 2.0 * PIM_MAX_TRIALS as f64;
 pub struct RolloutMetrics {
     /// Whether the socket was inserted.
     pub success: bool,
-    /// `inserted`, `gave_up`, `uninsertable`, `timeout`, `over_budget`, `panicked`, `nan`,
-    /// `error`.
-    pub outcome: String,
+    /// An episode's outcome (`inserted`, `gave_up`, `uninsertable`, `timeout`, ...) or
+    /// `over_budget`, `panicked`, `nan`, `error`.
+    pub outcome: RolloutOutcome,
     /// Insertion attempts (PIM: trials, a failed task counting the whole budget).
     pub attempts: u32,
     /// t_insert as the episode report has it: time in the insertion state plus the modelled
@@ -63,9 +66,9 @@ pub struct RolloutMetrics {
 }
 
 impl RolloutMetrics {
-    fn failed(outcome: &str, note: String, reward: f64) -> Self {
+    fn failed(outcome: RolloutOutcome, note: String, reward: f64) -> Self {
         Self {
-            outcome: outcome.to_owned(),
+            outcome,
             reward,
             note,
             ..Self::default()
@@ -140,7 +143,7 @@ pub fn guarded(penalty: f64, f: impl FnOnce() -> RolloutMetrics) -> RolloutMetri
     let mut m = match catch_unwind(AssertUnwindSafe(f)) {
         Ok(m) if m.finite() => m,
         Ok(m) => RolloutMetrics::failed(
-            "nan",
+            RolloutOutcome::Nan,
             format!(
                 "non-finite metrics (outcome {}, reward {})",
                 m.outcome, m.reward
@@ -153,7 +156,11 @@ pub fn guarded(penalty: f64, f: impl FnOnce() -> RolloutMetrics) -> RolloutMetri
                 .map(|s| (*s).to_owned())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "unknown panic".to_owned());
-            RolloutMetrics::failed("panicked", format!("panicked: {why}"), penalty)
+            RolloutMetrics::failed(
+                RolloutOutcome::Panicked,
+                format!("panicked: {why}"),
+                penalty,
+            )
         }
     };
     m.wall_s = start.elapsed().as_secs_f64();
@@ -247,11 +254,11 @@ impl PimRunner {
     fn run_inner(&self, job: &RolloutJob, observer: &mut dyn Observer) -> RolloutMetrics {
         let (task, kind) = &self.tasks[job.task_index % self.tasks.len()];
         let failed =
-            |outcome: &str, note: String| RolloutMetrics::failed(outcome, note, FAILED_PIM_REWARD);
+            |note: String| RolloutMetrics::failed(RolloutOutcome::Error, note, FAILED_PIM_REWARD);
         let oracle =
             match GeometricOracle::new(&self.geometry, &task.defects, task.board_offset_xy_m) {
                 Ok(o) => o,
-                Err(e) => return failed("error", format!("oracle: {e}")),
+                Err(e) => return failed(format!("oracle: {e}")),
             };
         let mut proposer = match Proposer::new(
             &self.config.component,
@@ -260,7 +267,7 @@ impl PimRunner {
             job.agent_seed,
         ) {
             Ok(p) => p,
-            Err(e) => return failed("error", format!("proposer: {e}")),
+            Err(e) => return failed(format!("proposer: {e}")),
         };
         // An observer that wants the detail gets the task's scene and every trial.
         let run = if observer.wants_ticks() {
@@ -281,17 +288,17 @@ impl PimRunner {
         let success = right && !over_budget;
         let attempts = if success { run.trials } else { PIM_MAX_TRIALS };
         let outcome = if over_budget {
-            "over_budget"
+            RolloutOutcome::OverBudget
         } else if run.inserted {
-            "inserted"
+            EpisodeOutcome::Inserted.into()
         } else if run.judged_uninsertable {
-            "uninsertable"
+            EpisodeOutcome::Uninsertable.into()
         } else {
-            "gave_up"
+            EpisodeOutcome::GaveUp.into()
         };
         RolloutMetrics {
             success,
-            outcome: outcome.to_owned(),
+            outcome,
             attempts,
             t_insert_s: 0.0,
             collisions: run.trials - u32::from(run.inserted),
@@ -390,8 +397,8 @@ impl<'a, F: ArmFactory> ArmRunner<'a, F> {
     }
 
     fn run_inner(&self, job: &RolloutJob, observer: &mut dyn Observer) -> RolloutMetrics {
-        let failed = |outcome: &str, note: String| {
-            RolloutMetrics::failed(outcome, note, FAILED_INSERTION_REWARD)
+        let failed = |note: String| {
+            RolloutMetrics::failed(RolloutOutcome::Error, note, FAILED_INSERTION_REWARD)
         };
         let mut scenario = self.scenario.clone();
         scenario.params = job.params;
@@ -402,7 +409,7 @@ impl<'a, F: ArmFactory> ArmRunner<'a, F> {
         };
         let mut setup = match EpisodeSetup::new(&scenario, &site, &self.kinematics, seeds) {
             Ok(s) => s,
-            Err(e) => return failed("error", format!("episode set-up: {e}")),
+            Err(e) => return failed(format!("episode set-up: {e}")),
         };
         let mut arm =
             match self
@@ -410,7 +417,7 @@ impl<'a, F: ArmFactory> ArmRunner<'a, F> {
                 .build(&setup.truth, &scenario, setup.q0_rad, setup.arm_seed)
             {
                 Ok(a) => a,
-                Err(e) => return failed("error", format!("arm: {e}")),
+                Err(e) => return failed(format!("arm: {e}")),
             };
         let options = EpisodeOptions {
             max_duration_s: self.budget_s,
@@ -429,12 +436,12 @@ impl<'a, F: ArmFactory> ArmRunner<'a, F> {
             &options,
         ) {
             Ok(r) => r,
-            Err(e) => return failed("error", format!("episode: {e}")),
+            Err(e) => return failed(format!("episode: {e}")),
         };
         // The reward is the episode report's: one reward model, in one place.
         RolloutMetrics {
             success: report.success,
-            outcome: report.outcome.clone(),
+            outcome: report.outcome.into(),
             attempts: report.attempts,
             t_insert_s: report.t_insert_s,
             collisions: report.collisions,
@@ -446,7 +453,7 @@ impl<'a, F: ArmFactory> ArmRunner<'a, F> {
             plan_wall_s: report.plan_wall_s,
             wall_s: 0.0,
             reward: report.reward_insertion,
-            note: if report.outcome == "timeout" {
+            note: if report.outcome == EpisodeOutcome::Timeout {
                 format!("no verdict within the budget of {} s", self.budget_s)
             } else {
                 String::new()
@@ -482,7 +489,7 @@ mod tests {
     #[test]
     fn a_panic_is_a_penalised_rollout() {
         let m = guarded(-7.0, || panic!("boom"));
-        assert_eq!(m.outcome, "panicked");
+        assert_eq!(m.outcome, RolloutOutcome::Panicked);
         assert_eq!(m.reward, -7.0);
         assert!(m.note.contains("boom"), "{}", m.note);
     }
@@ -491,9 +498,9 @@ mod tests {
     fn nan_is_a_penalised_rollout() {
         let m = guarded(-7.0, || RolloutMetrics {
             peak_force_n: f64::NAN,
-            ..RolloutMetrics::failed("inserted", String::new(), 0.0)
+            ..RolloutMetrics::failed(EpisodeOutcome::Inserted.into(), String::new(), 0.0)
         });
-        assert_eq!(m.outcome, "nan");
+        assert_eq!(m.outcome, RolloutOutcome::Nan);
         assert_eq!(m.reward, -7.0);
     }
 
@@ -539,7 +546,7 @@ mod tests {
         };
         // The default threshold judges it within the budget: a success worth -2 L - t_comp.
         let judged = mixed.run(&job(0.02));
-        assert_eq!(judged.outcome, "uninsertable");
+        assert_eq!(judged.outcome, EpisodeOutcome::Uninsertable.into());
         assert!(judged.success);
         assert!(
             judged.reward > -2.0 * f64::from(PIM_MAX_TRIALS) - 1.0,
@@ -548,7 +555,7 @@ mod tests {
         );
         // Without a threshold it tries to the end of the budget: a failure.
         let stubborn = mixed.run(&job(0.0));
-        assert_eq!(stubborn.outcome, "gave_up");
+        assert_eq!(stubborn.outcome, EpisodeOutcome::GaveUp.into());
         assert!(!stubborn.success);
         assert!(stubborn.reward <= FAILED_PIM_REWARD);
     }
@@ -571,7 +578,7 @@ mod tests {
         assert!(a.pim_checks > 0);
         assert!(a.reward <= -2.0, "{}", a.reward);
         let tight = PimRunner::new(4, 0, 1e-9).unwrap().run(&job);
-        assert_eq!(tight.outcome, "over_budget");
+        assert_eq!(tight.outcome, RolloutOutcome::OverBudget);
         assert!(tight.reward <= -140.0);
     }
 }

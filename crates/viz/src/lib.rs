@@ -15,7 +15,7 @@ mod ticks;
 mod training;
 
 pub use error::VizError;
-pub use observer::{RrdObserver, SIA_STATES};
+pub use observer::RrdObserver;
 pub use options::RrdOptions;
 pub use paths::{ITERATION, SIM_TIME, TICK};
 pub use rollouts::RolloutInfo;

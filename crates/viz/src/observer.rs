@@ -12,18 +12,6 @@ use crate::scene::log_scene;
 use crate::ticks::{ArmBuffer, WrenchBuffer, set_time};
 use crate::{RrdOptions, VizError, blueprint, training};
 
-/// SIA state names in the order of their scalar index on `plots/sia/state`.
-pub const SIA_STATES: [&str; 8] = [
-    "init",
-    "alignment",
-    "insertion",
-    "safe",
-    "release",
-    "done_inserted",
-    "done_gave_up",
-    "done_uninsertable",
-];
-
 /// Logs [`Event`]s to a rerun [`RecordingStream`] (an `.rrd` file or a live viewer).
 ///
 /// Per-tick events are buffered and sent in columnar batches of
@@ -43,8 +31,6 @@ pub struct RrdObserver {
     time_s: f64,
     tick: u64,
     arm_events: u64,
-    /// SIA state names beyond [`SIA_STATES`], in order of appearance.
-    extra_states: Vec<String>,
     scene_logged_static: bool,
     rollouts: crate::rollouts::RolloutIndex,
     error: Option<VizError>,
@@ -86,7 +72,6 @@ impl RrdObserver {
             time_s: 0.0,
             tick: 0,
             arm_events: 0,
-            extra_states: Vec::new(),
             scene_logged_static: false,
             rollouts: crate::rollouts::RolloutIndex::default(),
             error: None,
@@ -223,20 +208,6 @@ impl RrdObserver {
         Ok(())
     }
 
-    fn state_index(&mut self, name: &str) -> usize {
-        if let Some(i) = SIA_STATES.iter().position(|s| *s == name) {
-            return i;
-        }
-        let extra = match self.extra_states.iter().position(|s| s == name) {
-            Some(i) => i,
-            None => {
-                self.extra_states.push(name.to_owned());
-                self.extra_states.len() - 1
-            }
-        };
-        SIA_STATES.len() + extra
-    }
-
     fn text(&self, rel: &str, text: String, level: &str) -> Result<(), VizError> {
         self.rec.log(
             self.paths.at(rel),
@@ -320,7 +291,7 @@ impl RrdObserver {
                 reason,
             } => {
                 self.at(*time_s);
-                let index = self.state_index(to);
+                let index = to.index();
                 self.rec.log(
                     self.paths.at("plots/sia/state"),
                     &rerun::Scalars::new([index as f64]),

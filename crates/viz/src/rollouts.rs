@@ -4,7 +4,7 @@
 //! iteration, with the candidate's parameters and reward beside it; and the layout that picks
 //! an iteration, then a candidate's episode, beside the learning curve.
 
-use pintwin_core::{Event, Observer};
+use pintwin_core::{Event, Observer, RolloutOutcome};
 use rerun::RecordingStream;
 use rerun::blueprint::{
     Blueprint, BlueprintActivation, ContainerLike, Horizontal, Spatial2DView, Spatial3DView, Tabs,
@@ -29,7 +29,7 @@ pub struct RolloutInfo<'a> {
     /// The rollout's reward.
     pub reward: f64,
     /// How it ended (`inserted`, `gave_up`, ...).
-    pub outcome: &'a str,
+    pub outcome: RolloutOutcome,
     /// Why it failed abnormally, if it did.
     pub note: &'a str,
     /// The searched parameters' names.

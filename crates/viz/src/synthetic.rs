@@ -4,7 +4,7 @@
 use nalgebra::{Translation3, UnitQuaternion, Vector2, Vector3};
 use pintwin_core::{
     ArmState, AttemptOutcome, BoardSpec, ComponentSpec, Event, GoalKind, PinDefects, PlanSummary,
-    Pose, Task, Wrench,
+    Pose, SiaStateKind, Task, Wrench,
 };
 use pintwin_kinematics::{READY_Q_RAD, UrKinematics};
 
@@ -72,12 +72,12 @@ pub fn episode_events(shape: &EpisodeShape) -> Vec<Event> {
     }];
     let attempts = shape.attempts.max(1);
     let per_attempt = (shape.ticks / u64::from(attempts)).max(1);
-    let mut state = "init".to_owned();
-    let mut transition = |events: &mut Vec<Event>, time_s: f64, to: &str, reason: &str| {
+    let mut state = SiaStateKind::Init;
+    let mut transition = |events: &mut Vec<Event>, time_s: f64, to: SiaStateKind, reason: &str| {
         events.push(Event::SiaTransition {
             time_s,
-            from: std::mem::replace(&mut state, to.to_owned()),
-            to: to.to_owned(),
+            from: std::mem::replace(&mut state, to),
+            to,
             reason: reason.to_owned(),
         });
     };
@@ -113,7 +113,7 @@ pub fn episode_events(shape: &EpisodeShape) -> Vec<Event> {
                 kind: GoalKind::Alignment,
                 pose: alignment,
             });
-            transition(&mut events, time_s, "alignment", "new proposal");
+            transition(&mut events, time_s, SiaStateKind::Alignment, "new proposal");
             events.push(Event::Plan {
                 time_s,
                 compute_s: 0.0011,
@@ -127,7 +127,7 @@ pub fn episode_events(shape: &EpisodeShape) -> Vec<Event> {
                 kind: GoalKind::Insertion,
                 pose: goal,
             });
-            transition(&mut events, time_s, "insertion", "aligned");
+            transition(&mut events, time_s, SiaStateKind::Insertion, "aligned");
             events.push(Event::Plan {
                 time_s,
                 compute_s: 0.0009,
@@ -175,7 +175,7 @@ pub fn episode_events(shape: &EpisodeShape) -> Vec<Event> {
                     kind: GoalKind::Lift,
                     pose: goal * Translation3::new(0.0, 0.0, 0.002),
                 });
-                transition(&mut events, time_s, "safe", "collision");
+                transition(&mut events, time_s, SiaStateKind::Safe, "collision");
                 events.push(Event::Plan {
                     time_s,
                     compute_s: 0.0012,
@@ -189,14 +189,14 @@ pub fn episode_events(shape: &EpisodeShape) -> Vec<Event> {
                     outcome: AttemptOutcome::Inserted,
                     peak_force_n: fz,
                 });
-                transition(&mut events, time_s, "release", "inserted");
+                transition(&mut events, time_s, SiaStateKind::Release, "inserted");
                 events.push(Event::Goal {
                     time_s,
                     attempt,
                     kind: GoalKind::Release,
                     pose: goal * Translation3::new(0.0, 0.0, 0.03),
                 });
-                transition(&mut events, time_s, "done_inserted", "released");
+                transition(&mut events, time_s, SiaStateKind::DoneInserted, "released");
                 events.push(Event::Log {
                     time_s,
                     text: "episode finished".to_owned(),

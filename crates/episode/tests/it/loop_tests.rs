@@ -95,7 +95,7 @@ fn uninsertable_is_judged_by_the_pim_before_the_attempt_limit() {
                 .iter()
                 .any(|e| matches!(e, pintwin_core::Event::Scene { .. }))
         );
-        if r.outcome == "uninsertable" && r.attempts < limit {
+        if r.outcome == pintwin_core::EpisodeOutcome::Uninsertable && r.attempts < limit {
             verdicts += 1;
         }
         attempts.push(r.attempts);

@@ -1,6 +1,6 @@
 //! Give-ups, thresholds, time accounting, infeasible plans and misuse.
 
-use pintwin_core::{AttemptOutcome, GoalKind, SiaParams};
+use pintwin_core::{AttemptOutcome, GoalKind, SiaParams, SiaStateKind};
 
 use super::{Run, at, x_hat, xyz};
 use crate::{
@@ -218,7 +218,7 @@ fn misuse_is_an_error_and_changes_nothing() {
         sia.step(proposal),
         Err(SiaError::UnexpectedInput {
             input: "proposal",
-            state: "init"
+            state: SiaStateKind::Init
         })
     );
     assert!(sia.step(SiaInput::PlanInfeasible).is_err());
@@ -255,7 +255,7 @@ fn misuse_is_an_error_and_changes_nothing() {
         }),
         Err(SiaError::UnexpectedInput {
             input: "uninsertable",
-            state: "done_uninsertable"
+            state: SiaStateKind::DoneUninsertable
         })
     );
 }

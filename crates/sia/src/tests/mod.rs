@@ -3,7 +3,7 @@
 mod failures;
 mod runs;
 
-use pintwin_core::{AttemptOutcome, Event, Pose, SiaParams};
+use pintwin_core::{AttemptOutcome, Event, Pose, SiaParams, SiaStateKind};
 
 use crate::{Action, Sia, SiaInput, SiaOutput, SiaState};
 
@@ -44,11 +44,11 @@ impl Run {
         let before = self.sia.state();
         let out = self.sia.step(input).unwrap();
         let after = self.sia.state();
-        let transitions: Vec<(String, String)> = out
+        let transitions: Vec<(SiaStateKind, SiaStateKind)> = out
             .events
             .iter()
             .filter_map(|e| match e {
-                Event::SiaTransition { from, to, .. } => Some((from.clone(), to.clone())),
+                Event::SiaTransition { from, to, .. } => Some((*from, *to)),
                 _ => None,
             })
             .collect();
@@ -59,10 +59,7 @@ impl Run {
             );
         } else {
             assert_eq!(transitions.len(), 1, "{before} -> {after}: {transitions:?}");
-            assert_eq!(
-                transitions[0],
-                (before.name().to_owned(), after.name().to_owned())
-            );
+            assert_eq!(transitions[0], (before.kind(), after.kind()));
         }
         assert_eq!(out.goal, self.sia.goal());
         self.events.extend(out.events.iter().cloned());

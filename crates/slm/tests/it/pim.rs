@@ -142,7 +142,7 @@ impl pintwin_slm::RolloutRunner for Bowl {
             .sum::<f64>();
         pintwin_slm::RolloutMetrics {
             success: true,
-            outcome: "inserted".into(),
+            outcome: pintwin_core::EpisodeOutcome::Inserted.into(),
             attempts: 1,
             reward,
             ..Default::default()

@@ -29,7 +29,7 @@ fn panicking_rollouts_are_penalised_and_training_goes_on() {
     .unwrap();
     assert_eq!(o.history.len(), 2);
     for r in o.history.iter().flat_map(|h| &h.rollouts) {
-        assert_eq!(r.metrics.outcome, "panicked");
+        assert_eq!(r.metrics.outcome, pintwin_core::RolloutOutcome::Panicked);
         assert_eq!(r.metrics.reward, FAILED_INSERTION_REWARD);
     }
     assert_eq!(logged.len(), 6);

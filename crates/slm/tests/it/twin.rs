@@ -23,17 +23,11 @@ fn twin_rollouts_are_deterministic_across_threads() {
     let a = run(&c, &sim, 1, &dir.path().join("a"), false);
     let b = run(&c, &sim, 2, &dir.path().join("b"), false);
     assert_eq!(a.params.to_toml(), b.params.to_toml());
-    let m = |o: &pintwin_slm::TrainOutcome| -> Vec<(String, f64, f64)> {
+    let m = |o: &pintwin_slm::TrainOutcome| -> Vec<(pintwin_core::RolloutOutcome, f64, f64)> {
         o.history
             .iter()
             .flat_map(|h| &h.rollouts)
-            .map(|r| {
-                (
-                    r.metrics.outcome.clone(),
-                    r.metrics.t_insert_s,
-                    r.metrics.reward,
-                )
-            })
+            .map(|r| (r.metrics.outcome, r.metrics.t_insert_s, r.metrics.reward))
             .collect()
     };
     assert_eq!(m(&a), m(&b));

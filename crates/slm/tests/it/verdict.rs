@@ -43,7 +43,7 @@ impl RolloutRunner for Misleading {
         let world = 0.5 + (job.world_seed % 1000) as f64 / 1000.0;
         RolloutMetrics {
             success: true,
-            outcome: "inserted".into(),
+            outcome: pintwin_core::EpisodeOutcome::Inserted.into(),
             attempts: 1,
             reward: -d2 * if held_out { world } else { 1.0 },
             ..Default::default()

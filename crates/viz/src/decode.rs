@@ -211,6 +211,60 @@ pub fn texts(path: impl AsRef<Path>) -> Result<BTreeMap<String, Vec<String>>, Vi
     Ok(out)
 }
 
+/// The translation (m) of every `Transform3D` row of the recording in `path` that has one,
+/// per entity path, in file order.
+pub fn translations(path: impl AsRef<Path>) -> Result<BTreeMap<String, Vec<[f32; 3]>>, VizError> {
+    let component = rerun::Transform3D::descriptor_translation().component;
+    let mut out: BTreeMap<String, Vec<[f32; 3]>> = BTreeMap::new();
+    for_each_chunk(path.as_ref(), |chunk| {
+        let rows: Vec<[f32; 3]> = chunk
+            .iter_slices::<[f32; 3]>(component)
+            .flat_map(|t| t.first().copied())
+            .collect();
+        if !rows.is_empty() {
+            out.entry(entity_name(chunk)).or_default().extend(rows);
+        }
+    })?;
+    Ok(out)
+}
+
+/// One `LineStrips3D` row as drawn: its strips' points (m, the entity's frame) and their
+/// colours (RGBA; one for all strips or one per strip).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StripsRow {
+    /// Each strip's points.
+    pub strips: Vec<Vec<[f32; 3]>>,
+    /// The colours logged with them.
+    pub colors: Vec<[u8; 4]>,
+}
+
+/// Every `LineStrips3D` row of the recording in `path`, per entity path, in file order.
+pub fn line_strips(path: impl AsRef<Path>) -> Result<BTreeMap<String, Vec<StripsRow>>, VizError> {
+    let strips = rerun::LineStrips3D::descriptor_strips().component;
+    let colors = rerun::LineStrips3D::descriptor_colors().component;
+    let mut out: BTreeMap<String, Vec<StripsRow>> = BTreeMap::new();
+    for_each_chunk(path.as_ref(), |chunk| {
+        let rows: Vec<Vec<Vec<[f32; 3]>>> = chunk
+            .iter_slices::<&[[f32; 3]]>(strips)
+            .map(|row| row.into_iter().map(<[[f32; 3]]>::to_vec).collect())
+            .collect();
+        if rows.is_empty() {
+            return;
+        }
+        let mut row_colors: Vec<Vec<[u8; 4]>> = chunk
+            .iter_slices::<u32>(colors)
+            .map(|c| c.iter().map(|rgba| rgba.to_be_bytes()).collect())
+            .collect();
+        row_colors.resize(rows.len(), Vec::new());
+        out.entry(entity_name(chunk)).or_default().extend(
+            rows.into_iter()
+                .zip(row_colors)
+                .map(|(strips, colors)| StripsRow { strips, colors }),
+        );
+    })?;
+    Ok(out)
+}
+
 /// How many rows (static and temporal) each entity path of the recording in `path` got.
 pub fn entity_counts(path: impl AsRef<Path>) -> Result<BTreeMap<String, usize>, VizError> {
     Ok(summarize(path)?

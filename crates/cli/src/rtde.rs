@@ -28,6 +28,13 @@ pub(crate) fn connect(
     let addr = rtde_address(host);
     let flange_from_tool = kinematics.flange_from_tool();
     let options = RtdeOptions::for_run(script_port, stall_periods, dry_run, flange_from_tool);
+    // This thread is the control loop: on a loaded host a normal-priority loop misses cycles
+    // and the program's watchdog stops the arm. The process ends with the run, so it is not
+    // put back. Refused: one warning line, normal priority.
+    pintwin_rtde::realtime::request(
+        Some(pintwin_rtde::realtime::DEFAULT_CONTROL_RT_PRIORITY),
+        "the control loop",
+    );
     let arm = UrRtdeArm::connect(&addr, options)
         .with_context(|| format!("connecting to the UR controller at {addr}"))?;
     Ok(wrap_safety(arm, &scenario.safety, kinematics))
@@ -100,6 +107,10 @@ pub(crate) struct ServeArgs {
     /// Override a value of the scenario: dotted key, TOML value (`--set twin.latency_s=0.004`).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     sets: Vec<String>,
+    /// SCHED_FIFO priority (1-99) of the controller's cycle and RTDE sessions, as a real
+    /// controller's; 0 = normal priority. Refused (no privilege): one warning, normal priority.
+    #[arg(long, default_value_t = pintwin_rtde::DEFAULT_RT_PRIORITY)]
+    rt_priority: u8,
 }
 
 /// Serves the twin of the scenario's first site as a UR controller until the process ends.
@@ -121,6 +132,7 @@ pub(crate) fn serve(args: &ServeArgs) -> anyhow::Result<ExitCode> {
         },
         script_port: args.script_port,
         dashboard_port: Some(args.dashboard_port),
+        rt_priority: (args.rt_priority > 0).then_some(args.rt_priority),
         ..VcOptions::default()
     };
     let vc = VirtualController::bind(args.bind.as_str(), arm, options)

@@ -4,7 +4,9 @@
 //! Target: p99 of the control period within 10 % of 2 ms on an idle machine, and every fault
 //! reported within two controller cycles.
 //!
-//! `cargo run --release -p pintwin-rtde --example loopback_jitter [CYCLES] [STALL_PERIODS]`
+//! `cargo run --release -p pintwin-rtde --example loopback_jitter [CYCLES] [STALL_PERIODS]
+//! [RT_PRIORITY]`: RT_PRIORITY (default 0, none) is the `SCHED_FIFO` priority asked for the
+//! backend's reader and the controller's cycle and writer threads.
 
 use std::time::{Duration, Instant};
 
@@ -17,12 +19,18 @@ use pintwin_rtde::{
 const PERIOD_S: f64 = 0.002;
 const Q0: [f64; 6] = [0.0, -1.57, 1.57, -1.57, -1.57, 0.0];
 
-fn start(
+/// What every run of the example is given.
+#[derive(Clone, Copy)]
+struct Setup {
     stall_periods: f64,
-) -> Result<(VcHandle<MemoryArm>, UrRtdeArm), Box<dyn std::error::Error>> {
+    rt_priority: Option<u8>,
+}
+
+fn start(setup: Setup) -> Result<(VcHandle<MemoryArm>, UrRtdeArm), Box<dyn std::error::Error>> {
     let options = VcOptions {
         pacing: Pacing::RealTime,
         script_port: 0,
+        rt_priority: setup.rt_priority,
         ..VcOptions::default()
     };
     let vc =
@@ -31,7 +39,8 @@ fn start(
         &vc.local_addr().to_string(),
         RtdeOptions {
             script_port: vc.script_addr().port(),
-            stall_timeout_periods: stall_periods,
+            stall_timeout_periods: setup.stall_periods,
+            rt_priority: setup.rt_priority,
             ..RtdeOptions::default()
         },
     )?;
@@ -49,8 +58,8 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted[i]
 }
 
-fn jitter(cycles: usize, stall_periods: f64) -> Result<(), Box<dyn std::error::Error>> {
-    let (vc, mut ur) = start(stall_periods)?;
+fn jitter(cycles: usize, setup: Setup) -> Result<(), Box<dyn std::error::Error>> {
+    let (vc, mut ur) = start(setup)?;
     let mut stamps = Vec::with_capacity(cycles + 1);
     for k in 0..cycles {
         ur.command(&setpoint(k))?;
@@ -67,7 +76,7 @@ fn jitter(cycles: usize, stall_periods: f64) -> Result<(), Box<dyn std::error::E
     let stats = ur.stats();
     println!(
         "jitter over {} cycles at {} Hz: period p50 {:.3} ms, p99 {:.3} ms, min {:.3} ms, max {:.3} ms; \
-         skipped packages {}, controller late cycles {}",
+         skipped packages {}, controller late cycles {}, reader late {}; real-time reader {}, cycle {}",
         periods_ms.len(),
         ur.frequency_hz(),
         percentile(&periods_ms, 0.5),
@@ -76,6 +85,9 @@ fn jitter(cycles: usize, stall_periods: f64) -> Result<(), Box<dyn std::error::E
         periods_ms[periods_ms.len() - 1],
         stats.skipped,
         vc.stats().late_cycles,
+        stats.reader_late,
+        stats.reader_realtime,
+        vc.stats().cycle_realtime,
     );
     drop(ur);
     vc.shutdown()?;
@@ -84,14 +96,14 @@ fn jitter(cycles: usize, stall_periods: f64) -> Result<(), Box<dyn std::error::E
 
 fn fault_latency(
     name: &str,
-    stall_periods: f64,
+    setup: Setup,
     inject: impl Fn(&FaultInjector),
 ) -> Result<(), Box<dyn std::error::Error>> {
     // A loaded machine can trip the stall limit before the injection: start over, and say so.
     let mut attempts = 0;
     let (vc, mut ur) = loop {
         attempts += 1;
-        let (vc, mut ur) = start(stall_periods)?;
+        let (vc, mut ur) = start(setup)?;
         let warm = (0..200).try_for_each(|k| {
             ur.command(&setpoint(k))?;
             ur.wait_next_cycle().map(|_| ())
@@ -135,9 +147,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let cycles: usize = args.next().map_or(Ok(5000), |a| a.parse())?;
     let stall_periods: f64 = args.next().map_or(Ok(2.0), |a| a.parse())?;
-    jitter(cycles, stall_periods)?;
-    fault_latency("controller killed", stall_periods, |f| f.kill())?;
-    fault_latency("stream stalled", stall_periods, |f| f.stall_stream(true))?;
-    fault_latency("protective stop", stall_periods, |f| f.protective_stop())?;
+    let rt_priority: u8 = args.next().map_or(Ok(0), |a| a.parse())?;
+    let setup = Setup {
+        stall_periods,
+        rt_priority: (rt_priority > 0).then_some(rt_priority),
+    };
+    jitter(cycles, setup)?;
+    fault_latency("controller killed", setup, |f| f.kill())?;
+    fault_latency("stream stalled", setup, |f| f.stall_stream(true))?;
+    fault_latency("protective stop", setup, |f| f.protective_stop())?;
     Ok(())
 }

@@ -6,6 +6,7 @@ pub mod controller;
 pub mod error;
 mod link;
 pub mod program;
+pub mod realtime;
 pub mod recipe;
 pub mod variables;
 
@@ -23,4 +24,5 @@ pub use controller::options::{Pacing, VcOptions};
 pub use controller::{VcHandle, VcStats, VirtualController};
 pub use error::RtdeError;
 pub use program::ControlProgram;
+pub use realtime::{DEFAULT_RT_PRIORITY, RealtimeError};
 pub use recipe::Recipe;

@@ -1,6 +1,6 @@
 //! `UrRtdeArm`: the `Arm` and `ForceTorqueSensor` of a UR controller over RTDE.
 
-use std::net::SocketAddr;
+use std::net::{SocketAddr, TcpStream};
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
@@ -13,7 +13,7 @@ use pintwin_core::{
 use super::handshake::{self, Setup};
 use super::options::{RtdeOptions, RunMode};
 use super::state::ControllerState;
-use super::stream::{Reader, Shared, Writer, lock_writer};
+use super::stream::{Reader, Shared, Writer, lock_writer, undelivered};
 use crate::link::Received;
 use crate::{ControlProgram, ControllerVersion, Package, RtdeError, TextMessage};
 
@@ -47,10 +47,15 @@ pub struct StreamStats {
     pub loop_late: u64,
     /// The largest lateness of the control loop (microseconds beyond one period).
     pub max_loop_late_us: u64,
-    /// Deadlines at which the reader had not run yet (the backend's own scheduling delay,
-    /// not the controller's silence), waited out.
+    /// Deadlines at which a package had arrived that the reader had not handed over yet (the
+    /// backend's own scheduling delay, not the controller's silence), waited out.
     pub reader_late: u64,
+    /// The reader thread got the real-time priority it asked for.
+    pub reader_realtime: bool,
 }
+
+/// How long `reconnect` waits before asking again for inputs still held by the closed connection.
+const IN_USE_RETRY: Duration = Duration::from_millis(5);
 
 static NEXT_TOKEN: AtomicU32 = AtomicU32::new(1);
 
@@ -78,6 +83,8 @@ pub struct UrRtdeArm {
     shared: Arc<Shared>,
     writer: Option<Arc<Mutex<Writer>>>,
     reader: Option<JoinHandle<()>>,
+    /// The socket, to ask how many bytes wait unread (the stall judgement).
+    probe: TcpStream,
     current: ControllerState,
     last_seq: u64,
     stats: StreamStats,
@@ -187,6 +194,7 @@ impl UrRtdeArm {
             _ => (None, first),
         };
 
+        let probe = clone(&setup.link.stream)?;
         let shared = Arc::new(Shared::new(start_state.clone()));
         shared.lock().messages = std::mem::take(&mut setup.messages);
         let reader = Reader {
@@ -198,7 +206,7 @@ impl UrRtdeArm {
             writer: writer.clone(),
             token: live.then_some(token),
             faulting: None,
-            wake: Duration::from_secs_f64(0.5 / setup.frequency_hz),
+            rt_priority: options.rt_priority,
         };
         let handle = std::thread::Builder::new()
             .name("rtde-reader".to_owned())
@@ -213,6 +221,7 @@ impl UrRtdeArm {
             shared,
             writer,
             reader: Some(handle),
+            probe,
             current: start_state,
             last_seq: 0,
             stats: StreamStats::default(),
@@ -226,9 +235,20 @@ impl UrRtdeArm {
 
     /// Closes this connection and connects again: new handshake, new control program.
     /// The only way out of a latched fault; never done implicitly.
+    ///
+    /// The controller releases the closed connection's inputs once it notices the close; until
+    /// then they are `IN_USE` to the new one, so that answer is retried for `reply_timeout`.
     pub fn reconnect(&mut self) -> Result<(), RtdeError> {
         self.close();
-        let fresh = Self::connect(&self.host, self.options.clone())?;
+        let deadline = Instant::now() + self.options.reply_timeout;
+        let fresh = loop {
+            match Self::connect(&self.host, self.options.clone()) {
+                Err(RtdeError::InputInUse { .. }) if Instant::now() < deadline => {
+                    std::thread::sleep(IN_USE_RETRY);
+                }
+                other => break other?,
+            }
+        };
         *self = fresh;
         Ok(())
     }
@@ -266,6 +286,7 @@ impl UrRtdeArm {
             .map_or(0, |w| lock_writer(w).setpoints_sent);
         StreamStats {
             setpoints_sent,
+            reader_realtime: self.shared.lock().realtime,
             ..self.stats
         }
     }
@@ -377,20 +398,22 @@ impl UrRtdeArm {
             if fresh {
                 break;
             }
-            // Silence is measured on the reader's clock: from the newest package's arrival
-            // (or this cycle's inputs, whichever is later), and only once the reader has been
-            // awake past that deadline without a package.
+            // Silence is measured from the newest package's arrival (or this cycle's inputs,
+            // whichever is later). Past the deadline it is the controller's only when no
+            // package waits unread in the socket or in the reader's hands: otherwise the delay
+            // is the backend's own (its reader not scheduled yet), waited out.
             let deadline = s.last_rx.max(sent_at) + timeout;
             let now = Instant::now();
-            if now >= deadline && (s.last_wake >= deadline || now >= reader_cap) {
-                let silence_s = now.duration_since(s.last_rx).as_secs_f64();
-                drop(s);
-                return Err(self.trip(RtdeError::Stalled {
-                    silence_s,
-                    timeout_s: timeout.as_secs_f64(),
-                }));
-            }
             let until = if now >= deadline {
+                let undelivered = undelivered(s.busy, &self.probe);
+                if !undelivered || now >= reader_cap {
+                    let silence_s = now.duration_since(s.last_rx).as_secs_f64();
+                    drop(s);
+                    return Err(self.trip(RtdeError::Stalled {
+                        silence_s,
+                        timeout_s: timeout.as_secs_f64(),
+                    }));
+                }
                 if !reader_late_counted {
                     self.stats.reader_late += 1;
                     reader_late_counted = true;

@@ -66,6 +66,11 @@ pub struct RtdeOptions {
     pub world_from_base: Pose,
     /// servoj parameters.
     pub servo: ServoParams,
+    /// `SCHED_FIFO` priority of the reader thread (1..=99), so that a loaded host does not
+    /// delay the packages' reading; refused (no privilege): one warning line, normal priority.
+    /// `None`: normal priority. Default `None`; [`RtdeOptions::for_run`] asks for
+    /// [`crate::realtime::DEFAULT_RT_PRIORITY`].
+    pub rt_priority: Option<u8>,
 }
 
 impl Default for RtdeOptions {
@@ -83,6 +88,7 @@ impl Default for RtdeOptions {
             flange_from_tool: Pose::identity(),
             world_from_base: Pose::identity(),
             servo: ServoParams::default(),
+            rt_priority: None,
         }
     }
 }
@@ -92,7 +98,7 @@ impl RtdeOptions {
     /// Python package's RTDE runs): the program sent to `script_port`, a stalled stream after
     /// `stall_timeout_periods` controller periods (at least 1; the caller checks), the
     /// program's watchdog slow enough to outlast that verdict, a dry run (nothing sent) when
-    /// `dry_run`, and the tool frame.
+    /// `dry_run`, the tool frame, and the reader at real-time priority when permitted.
     pub fn for_run(
         script_port: u16,
         stall_timeout_periods: f64,
@@ -110,6 +116,7 @@ impl RtdeOptions {
                 RunMode::Live
             },
             flange_from_tool,
+            rt_priority: Some(crate::realtime::DEFAULT_RT_PRIORITY),
             ..Self::default()
         }
     }

@@ -1,7 +1,7 @@
 //! The backend's two halves of a streaming connection: the reader thread that drains the
 //! socket and latches faults, and the writer that sends one input package per cycle.
 
-use std::io::Write;
+use std::io::{ErrorKind, Write};
 use std::net::{Shutdown, TcpStream};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
@@ -28,10 +28,13 @@ pub(crate) struct StreamState {
     pub(crate) seq: u64,
     /// When the newest data package arrived (the reader's clock).
     pub(crate) last_rx: Instant,
-    /// When the reader last came back from the socket, with data or without: a stall is only
-    /// declared once the reader has been awake past the deadline and saw nothing, so the
-    /// backend's own scheduling delay is not taken for the controller's silence.
-    pub(crate) last_wake: Instant,
+    /// The reader has taken bytes off the socket and not yet published what they held. With
+    /// the socket's unread bytes this tells the control loop whether a package has arrived
+    /// that the reader (descheduled, say) has not handed over yet: set under this lock before
+    /// the bytes leave the socket, cleared after they are published.
+    pub(crate) busy: bool,
+    /// The reader thread runs at real-time priority.
+    pub(crate) realtime: bool,
     /// The first fault, latched.
     pub(crate) fault: Option<RtdeError>,
     /// Text messages from the controller.
@@ -53,7 +56,8 @@ impl Shared {
                 latest: Some(first),
                 seq: 0,
                 last_rx: Instant::now(),
-                last_wake: Instant::now(),
+                busy: false,
+                realtime: false,
                 fault: None,
                 messages: Vec::new(),
             }),
@@ -185,6 +189,13 @@ impl Writer {
     }
 }
 
+/// Whether a package has arrived that the reader has not handed over: bytes wait unread in the
+/// socket (`probe` is a handle of it), or the reader holds bytes it took (`busy`, read under
+/// the shared lock, which the reader takes before it reads).
+pub(crate) fn undelivered(busy: bool, probe: &TcpStream) -> bool {
+    busy || rustix::io::ioctl_fionread(probe).is_ok_and(|n| n > 0)
+}
+
 /// Locks the writer, tolerating poisoning (see [`Shared::lock`]).
 pub(crate) fn lock_writer(w: &Mutex<Writer>) -> MutexGuard<'_, Writer> {
     w.lock().unwrap_or_else(|p| p.into_inner())
@@ -202,15 +213,23 @@ pub(crate) struct Reader {
     pub(crate) token: Option<i32>,
     /// The package that showed a fault and how many packages it completes.
     pub(crate) faulting: Option<(ControllerState, u64)>,
-    /// The socket read timeout: how often the reader wakes without data (half a period).
-    pub(crate) wake: Duration,
+    /// The real-time priority to ask for (none: normal priority).
+    pub(crate) rt_priority: Option<u8>,
+}
+
+fn is_idle(e: &std::io::Error) -> bool {
+    matches!(
+        e.kind(),
+        ErrorKind::WouldBlock | ErrorKind::TimedOut | ErrorKind::Interrupted
+    )
 }
 
 impl Reader {
     pub(crate) fn run(mut self) {
-        let _ = self.stream.set_read_timeout(Some(
-            self.wake.clamp(Duration::from_micros(200), READER_POLL),
-        ));
+        let realtime = crate::realtime::request(self.rt_priority, "the RTDE reader thread");
+        self.shared.lock().realtime = realtime;
+        // The timeout only bounds how long shutdown waits: the stall judgement needs no wake.
+        let _ = self.stream.set_read_timeout(Some(READER_POLL));
         while !self.shared.shutdown.load(Ordering::Acquire) {
             if let Err(fault) = self.step() {
                 if !self.shared.shutdown.load(Ordering::Acquire) {
@@ -239,11 +258,22 @@ impl Reader {
     }
 
     fn step(&mut self) -> Result<(), RtdeError> {
-        let outcome = self.frames.fill_from(&mut self.stream);
-        if matches!(outcome, Ok(ReadOutcome::Idle)) {
-            self.shared.lock().last_wake = Instant::now();
-            self.shared.changed.notify_all();
+        // Wait for bytes without taking them, then mark the reader busy before it does: a
+        // package is always either in the socket, in the reader's hands (busy) or published.
+        let mut probe = [0u8; 1];
+        match self.stream.peek(&mut probe) {
+            Err(e) if is_idle(&e) => return Ok(()),
+            _ => {}
         }
+        self.shared.lock().busy = true;
+        let result = self.take();
+        self.shared.lock().busy = false;
+        self.shared.changed.notify_all();
+        result
+    }
+
+    fn take(&mut self) -> Result<(), RtdeError> {
+        let outcome = self.frames.fill_from(&mut self.stream);
         match outcome {
             Ok(ReadOutcome::Closed) => {
                 return Err(RtdeError::ConnectionClosed {
@@ -297,9 +327,35 @@ impl Reader {
             s.latest = Some(state);
             s.seq += count;
             s.last_rx = Instant::now();
-            s.last_wake = s.last_rx;
             drop(s);
             self.shared.changed.notify_all();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::io::{Read, Write};
+    use std::net::{TcpListener, TcpStream};
+
+    use super::undelivered;
+
+    #[test]
+    fn unread_bytes_in_the_socket_are_undelivered_until_read() {
+        let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+        let mut sender = TcpStream::connect(listener.local_addr().unwrap()).unwrap();
+        let (mut receiver, _) = listener.accept().unwrap();
+        let probe = receiver.try_clone().unwrap();
+        assert!(!undelivered(false, &probe));
+        assert!(undelivered(true, &probe), "the reader holds bytes");
+        sender.write_all(&[0, 3, b'U']).unwrap();
+        // Blocks until the bytes are there (peek takes nothing).
+        let mut first = [0u8; 1];
+        receiver.peek(&mut first).unwrap();
+        assert!(undelivered(false, &probe));
+        let mut all = [0u8; 3];
+        receiver.read_exact(&mut all).unwrap();
+        assert_eq!(all, [0, 3, b'U']);
+        assert!(!undelivered(false, &probe));
     }
 }

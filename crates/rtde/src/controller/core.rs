@@ -296,6 +296,8 @@ impl<A: Arm + ForceTorqueSensor> Shared<A> {
     /// The controller's cycle thread: real-time ticks, or the lock-step idle republishing and
     /// watchdog while clients drive the cycles.
     pub(crate) fn run_cycles(&self) {
+        let realtime = crate::realtime::request(self.options.rt_priority, "the controller's cycle");
+        lock(&self.stats).cycle_realtime = realtime;
         let period = Duration::from_secs_f64(self.period_s);
         let lock_step = self.options.pacing == Pacing::LockStep;
         let mut next_tick = Instant::now() + period;

@@ -55,6 +55,8 @@ pub struct VcStats {
     pub late_cycles: u64,
     /// Data packages of ended sessions replaced or dropped because the client read too slowly.
     pub skipped_packages: u64,
+    /// The cycle thread got the real-time priority it asked for.
+    pub cycle_realtime: bool,
 }
 
 /// A bound, not yet running, virtual controller.
@@ -278,8 +280,30 @@ impl<A> VcHandle<A> {
         *lock(&self.shared.stats)
     }
 
-    /// Runs `f` on the wrapped arm (between controller cycles).
+    /// RTDE sessions open now (at most 16).
+    pub fn session_count(&self) -> usize {
+        lock(&self.shared.sessions).len()
+    }
+
+    /// Bytes queued for the RTDE clients, not yet written, over all sessions: bounded by the
+    /// sessions' outboxes (64 replies or messages, 8 data packages per recipe each).
+    pub fn queued_bytes(&self) -> usize {
+        lock(&self.shared.sessions)
+            .iter()
+            .map(|s| s.outbox.queued_bytes())
+            .sum()
+    }
+
+    /// The controller's `safety_mode` now (an injected fault is applied at the next cycle).
+    pub fn safety_mode(&self) -> i32 {
+        lock(&self.shared.core).model.safety_mode
+    }
+
+    /// Runs `f` on the wrapped arm between controller cycles: no cycle is under way (it holds
+    /// the controller's state, taken before the arm, as a cycle takes them), so a fault
+    /// injected in `f` takes effect at the next cycle.
     pub fn with_arm<R>(&self, f: impl FnOnce(&mut A) -> R) -> R {
+        let _between_cycles = lock(&self.shared.core);
         f(&mut lock(&self.shared.arm))
     }
 

@@ -40,6 +40,10 @@ pub struct VcOptions {
     /// Port of the dashboard server on the RTDE address's IP (a real controller's is 29999,
     /// 0 = any free port); default none, no dashboard server.
     pub dashboard_port: Option<u16>,
+    /// `SCHED_FIFO` priority (1..=99) of the cycle thread and the sessions' readers and
+    /// writers, so that a loaded host does not delay the cycle and its packages; refused (no privilege): one
+    /// warning line, normal priority. Default `None`: normal priority.
+    pub rt_priority: Option<u8>,
 }
 
 impl Default for VcOptions {
@@ -52,6 +56,7 @@ impl Default for VcOptions {
             watchdog_override: None,
             write_timeout: Duration::from_secs(1),
             dashboard_port: None,
+            rt_priority: None,
         }
     }
 }

@@ -93,6 +93,17 @@ impl Outbox {
         self.lock().closed
     }
 
+    /// Bytes queued, not yet written.
+    pub(crate) fn queued_bytes(&self) -> usize {
+        self.lock()
+            .queue
+            .iter()
+            .map(|i| match i {
+                Item::Frame(f) | Item::Data { frame: f, .. } => f.len(),
+            })
+            .sum()
+    }
+
     /// Data packages replaced or dropped because the client was behind.
     pub(crate) fn skipped(&self) -> u64 {
         self.lock().skipped
@@ -121,6 +132,7 @@ pub(crate) fn spawn_writer(
     mut stream: TcpStream,
     outbox: Arc<Outbox>,
     write_timeout: Duration,
+    rt_priority: Option<u8>,
 ) -> Result<JoinHandle<()>, RtdeError> {
     stream
         .set_write_timeout(Some(write_timeout))
@@ -128,6 +140,7 @@ pub(crate) fn spawn_writer(
     std::thread::Builder::new()
         .name("vc-writer".to_owned())
         .spawn(move || {
+            crate::realtime::request(rt_priority, "a controller session's writer");
             while let Some(frame) = outbox.next() {
                 if stream.write_all(&frame).is_err() {
                     outbox.close();

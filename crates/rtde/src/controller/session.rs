@@ -117,6 +117,9 @@ impl SessionShared {
 
 /// Serves one accepted connection in the calling thread until it ends.
 pub(crate) fn serve<A: Arm + ForceTorqueSensor>(shared: &Shared<A>, stream: TcpStream) {
+    // The reader applies inputs under the lock the cycle takes: at normal priority, a reader
+    // preempted while holding it would hold up a real-time cycle (priority inversion).
+    crate::realtime::request(shared.options.rt_priority, "a controller session's reader");
     let _ = stream.set_nodelay(true);
     let outbox = Arc::new(Outbox::default());
     let Ok(writer_stream) = stream.try_clone() else {
@@ -126,6 +129,7 @@ pub(crate) fn serve<A: Arm + ForceTorqueSensor>(shared: &Shared<A>, stream: TcpS
         writer_stream,
         Arc::clone(&outbox),
         shared.options.write_timeout,
+        shared.options.rt_priority,
     ) else {
         return;
     };

@@ -170,6 +170,15 @@ fn a_protective_stop_stops_the_backend() {
     ));
     assert!(ur.command(&ArmCommand::hold(ramp(3))).is_err());
     vc.faults().clear_protective_stop();
+    // The clear is applied at the controller's next cycle: a connection before it would still
+    // see the stop.
+    let deadline = Instant::now() + Duration::from_secs(2);
+    while vc.safety_mode() != 1 && Instant::now() < deadline {
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    assert_eq!(vc.safety_mode(), 1);
+    // The refused attempt's inputs may still be held while the controller ends its session:
+    // reconnect waits them out.
     ur.reconnect().unwrap();
     // Resume from where the arm stopped (a jump would break the joint-speed limit).
     let here = ur.read_state().unwrap().q_rad;

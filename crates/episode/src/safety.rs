@@ -2,8 +2,7 @@
 //! watchdog), built one way for the CLI, the SLM and the Python package.
 
 use pintwin_core::{
-    Arm, ForceLimit, ForceTorqueSensor, JointLimits, JointLimitsSpec, Joints, Pose, ToolFk,
-    Watchdog, WorkspaceBox,
+    Arm, ForceLimit, ForceTorqueSensor, JointLimits, Joints, Pose, ToolFk, Watchdog, WorkspaceBox,
 };
 use pintwin_kinematics::UrKinematics;
 
@@ -21,14 +20,14 @@ impl ToolFk for Fk {
 /// An arm inside the safety stack: `Watchdog<ForceLimit<WorkspaceBox<JointLimits<A>>>>`.
 pub type Safe<A> = Watchdog<ForceLimit<WorkspaceBox<JointLimits<A>>>>;
 
-/// Wraps `arm` in the safety layers of `spec`: the UR10's joint limits, the tool's workspace
+/// Wraps `arm` in the safety layers of `spec`: the joint limits of `kinematics`' URDF, the tool's workspace
 /// box, the wrist force limit and the command watchdog (outermost).
 pub fn wrap_safety<A: Arm + ForceTorqueSensor>(
     arm: A,
     spec: &SafetySpec,
     kinematics: &UrKinematics,
 ) -> Safe<A> {
-    let limits = JointLimits::new(arm, JointLimitsSpec::ur10());
+    let limits = JointLimits::new(arm, kinematics.limits().safety_spec());
     let boxed = WorkspaceBox::new(
         limits,
         Box::new(Fk(kinematics.clone())),

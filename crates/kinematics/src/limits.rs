@@ -2,6 +2,8 @@
 
 use std::f64::consts::TAU;
 
+use pintwin_core::JointLimitsSpec;
+
 use crate::Joints;
 use crate::error::KinematicsError;
 
@@ -71,6 +73,15 @@ impl JointLimits {
         self.velocity_rad_s[index] = velocity;
         self.effort_nm[index] = effort;
         Ok(())
+    }
+
+    /// The position and speed limits as the safety layer takes them
+    /// ([`pintwin_core::JointLimits`]).
+    pub fn safety_spec(&self) -> JointLimitsSpec {
+        JointLimitsSpec {
+            position_rad: std::array::from_fn(|i| self.lower_rad[i]..=self.upper_rad[i]),
+            velocity_rad_s: self.velocity_rad_s,
+        }
     }
 
     /// Whether every joint of `q_rad` is within its position limits.

@@ -6,27 +6,14 @@ use crate::{Arm, ArmCommand, ArmError, ArmState, Joints, Tick};
 
 use super::forward_sensor;
 
-/// Position and speed limits of each joint.
+/// Position and speed limits of each joint (the arm's model gives them:
+/// `pintwin_kinematics::JointLimits::safety_spec`, read from the URDF).
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointLimitsSpec {
     /// Allowed position range of each joint (rad).
     pub position_rad: [RangeInclusive<f64>; 6],
     /// Speed limit of each joint (rad/s).
     pub velocity_rad_s: Joints,
-}
-
-impl JointLimitsSpec {
-    /// The UR10's published limits: +-2 pi; 120 deg/s for base and shoulder, 180 deg/s else.
-    pub fn ur10() -> Self {
-        let two_pi = 2.0 * std::f64::consts::PI;
-        let r = -two_pi..=two_pi;
-        let slow = 120f64.to_radians();
-        let fast = 180f64.to_radians();
-        Self {
-            position_rad: [r.clone(), r.clone(), r.clone(), r.clone(), r.clone(), r],
-            velocity_rad_s: [slow, slow, fast, fast, fast, fast],
-        }
-    }
 }
 
 /// Refuses commands past a joint's position range or speed limit. The speed is both the
@@ -132,8 +119,15 @@ mod tests {
     use super::*;
     use crate::testing::MemoryArm;
 
+    /// The UR10's limits: +-2 pi; 120 deg/s for base and shoulder, 180 deg/s else.
     fn arm() -> JointLimits<MemoryArm> {
-        JointLimits::new(MemoryArm::new([0.0; 6], 0.008), JointLimitsSpec::ur10())
+        let r = -std::f64::consts::TAU..=std::f64::consts::TAU;
+        let (slow, fast) = (120f64.to_radians(), 180f64.to_radians());
+        let spec = JointLimitsSpec {
+            position_rad: std::array::from_fn(|_| r.clone()),
+            velocity_rad_s: [slow, slow, fast, fast, fast, fast],
+        };
+        JointLimits::new(MemoryArm::new([0.0; 6], 0.008), spec)
     }
 
     #[test]

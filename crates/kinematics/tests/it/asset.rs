@@ -43,6 +43,32 @@ fn joint_names_and_limits_are_the_published_ones() {
         assert!((limits.velocity_rad_s[i] - speeds[i]).abs() < 1e-15);
         assert_eq!(limits.effort_nm[i], efforts[i]);
     }
+    let spec = limits.safety_spec();
+    for i in 0..6 {
+        assert_eq!(
+            spec.position_rad[i],
+            limits.lower_rad[i]..=limits.upper_rad[i]
+        );
+    }
+    assert_eq!(spec.velocity_rad_s, limits.velocity_rad_s);
+}
+
+#[test]
+fn the_safety_limits_are_the_urdfs() {
+    // The elbow's limits in the file, changed: the safety layer's spec follows.
+    let elbow = r#"<limit lower="-6.283185307179586" upper="6.283185307179586" effort="150" velocity="3.141592653589793"/>"#;
+    assert_eq!(UR10_URDF.matches(elbow).count(), 1);
+    let urdf = UR10_URDF.replace(
+        elbow,
+        r#"<limit lower="-2.5" upper="2.75" effort="150" velocity="1.25"/>"#,
+    );
+    let spec = UrKinematics::from_urdf_str(&urdf)
+        .unwrap()
+        .limits()
+        .safety_spec();
+    assert_eq!(spec.position_rad[2], -2.5..=2.75);
+    assert_eq!(spec.velocity_rad_s[2], 1.25);
+    assert_eq!(spec.position_rad[1], -TAU..=TAU);
 }
 
 #[test]

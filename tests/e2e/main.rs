@@ -12,4 +12,5 @@ mod rtde;
 mod terminal;
 mod train;
 mod train_record;
+mod train_rtde;
 mod train_terminal;

@@ -13,8 +13,14 @@ mod progress;
 mod record;
 mod rtde;
 mod run;
+mod stop;
+mod tool_path;
 mod train;
+mod train_robot;
+mod train_rtde;
 mod train_watch;
+mod transfer;
+mod twin_world;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -147,9 +153,10 @@ enum Command {
     Train {
         /// Training file (`scenarios/train/*.toml`).
         file: PathBuf,
-        /// Output folder: checkpoint, params.toml, curve.csv, timing.csv, report.md.
-        #[arg(long)]
-        out: PathBuf,
+        /// Output folder: checkpoint, params.toml, curve.csv, timing.csv, report.md (needed
+        /// unless `--dry-run`).
+        #[arg(long, required_unless_present = "dry_run")]
+        out: Option<PathBuf>,
         /// Rollout threads (default and at most: all cores).
         #[arg(long)]
         threads: Option<usize>,
@@ -185,6 +192,8 @@ enum Command {
         /// do not exist yet (each from the training file named like its folder, beside FILE).
         #[arg(long)]
         run_earlier: bool,
+        #[command(flatten)]
+        robot: train_robot::RobotArgs,
     },
     /// Forward kinematics: the pose at joint angles Q1..Q6 (rad).
     Fk {
@@ -306,9 +315,10 @@ fn main() -> ExitCode {
             record_rollouts,
             record_failed,
             run_earlier,
+            robot,
         } => train::train(&train::TrainArgs {
             file,
-            out,
+            out: out.unwrap_or_default(),
             threads,
             resume,
             force,
@@ -317,6 +327,7 @@ fn main() -> ExitCode {
             connect,
             record_rollouts: record_rollouts.policy(record_failed),
             run_earlier,
+            robot,
         }),
         Command::Fk { frame, json, q } => kin::fk(&q, frame, json),
         Command::Ik { json, pose } => kin::ik(&pose, json),

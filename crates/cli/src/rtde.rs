@@ -111,6 +111,15 @@ pub(crate) struct ServeArgs {
     /// controller's; 0 = normal priority. Refused (no privilege): one warning, normal priority.
     #[arg(long, default_value_t = pintwin_rtde::DEFAULT_RT_PRIORITY)]
     rt_priority: u8,
+    /// Also serve a world port on the same IP (0: any free port): a line `world W A` loads a
+    /// new twin of the scenario's first site drawn from world seed W and agent seed A, as a
+    /// fresh controller (what `pintwin train --twin-worlds` asks before each rollout).
+    #[arg(long)]
+    world_port: Option<u16>,
+    /// With `--world-port`, for tests: a fault at a controller cycle of one loaded world,
+    /// `protective-stop@W:C` or `kill@W:C` (the W-th world loaded, its C-th cycle, from 1).
+    #[arg(long, value_name = "KIND@WORLD:CYCLE", requires = "world_port")]
+    inject_fault: Option<crate::twin_world::FaultPlan>,
 }
 
 /// Serves the twin of the scenario's first site as a UR controller until the process ends.
@@ -135,11 +144,21 @@ pub(crate) fn serve(args: &ServeArgs) -> anyhow::Result<ExitCode> {
         rt_priority: (args.rt_priority > 0).then_some(args.rt_priority),
         ..VcOptions::default()
     };
+    let arm = crate::twin_world::WorldArm::plain(arm);
     let vc = VirtualController::bind(args.bind.as_str(), arm, options)
         .with_context(|| format!("binding the virtual controller to {}", args.bind))?;
+    let world = match args.world_port {
+        Some(port) => {
+            let addr = std::net::SocketAddr::new(vc.local_addr().ip(), port);
+            let l = std::net::TcpListener::bind(addr)
+                .with_context(|| format!("binding the world port {addr}"))?;
+            Some(l)
+        }
+        None => None,
+    };
     {
         let mut out = std::io::stdout().lock();
-        writeln!(
+        write!(
             out,
             "serving {} (seed {seed}) as a UR controller: rtde {} script {} dashboard {}",
             scenario.name,
@@ -148,8 +167,26 @@ pub(crate) fn serve(args: &ServeArgs) -> anyhow::Result<ExitCode> {
             vc.dashboard_addr()
                 .map_or_else(|| "none".to_owned(), |a| a.to_string())
         )?;
+        if let Some(l) = &world {
+            write!(out, " world {}", l.local_addr()?)?;
+        }
+        writeln!(out)?;
         out.flush()?;
     }
-    vc.serve().context("virtual controller")?;
+    let handle = std::sync::Arc::new(vc.spawn().context("virtual controller")?);
+    if let Some(listener) = world {
+        let handle = std::sync::Arc::clone(&handle);
+        let fault = args.inject_fault;
+        std::thread::Builder::new()
+            .name("world-port".to_owned())
+            .spawn(move || {
+                crate::twin_world::serve(&listener, &handle, &scenario, &kinematics, fault);
+            })
+            .context("starting the world port")?;
+    }
+    let faults = handle.faults();
+    while !faults.is_killed() {
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
     Ok(ExitCode::SUCCESS)
 }

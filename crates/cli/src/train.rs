@@ -36,6 +36,8 @@ pub(crate) struct TrainArgs {
     pub(crate) record_rollouts: pintwin_slm::RecordRollouts,
     /// First run the earlier phases whose results `train.previous_params` names and lack.
     pub(crate) run_earlier: bool,
+    /// Where the rollouts run (the twin, or a robot over RTDE) and the robot's flags.
+    pub(crate) robot: crate::train_robot::RobotArgs,
 }
 
 /// The files a training run leaves in its output folder.
@@ -163,6 +165,7 @@ fn run_earlier(args: &TrainArgs) -> anyhow::Result<()> {
             connect: None,
             record_rollouts: pintwin_slm::RecordRollouts::None,
             run_earlier: true,
+            robot: args.robot.clone(),
         };
         train(&earlier).with_context(|| format!("the earlier phase for {}", missing.display()))?;
         if !missing.exists() {
@@ -182,6 +185,10 @@ pub(crate) fn train(args: &TrainArgs) -> anyhow::Result<ExitCode> {
         run_earlier(args)?;
     }
     let config = crate::inputs::training(&args.file, &args.sets)?;
+    crate::train_robot::preflight(&args.robot, &config)?;
+    if args.robot.dry_run {
+        return crate::train_robot::dry_run(&args.robot, &config);
+    }
     prepare_out(args, &config)?;
     let threads = threads(args.threads)?;
     eprintln!(
@@ -212,8 +219,22 @@ pub(crate) fn train(args: &TrainArgs) -> anyhow::Result<ExitCode> {
         out_dir: args.out.clone(),
         resume: args.resume,
     };
-    let outcome = pintwin_slm::train_monitored(&config, &factory, &options, &mut watch)
-        .with_context(|| format!("training {}", args.file.display()));
+    let (outcome, cell) = match args.robot.backend {
+        crate::Backend::Sim => (
+            pintwin_slm::train_monitored(&config, &factory, &options, &mut watch)
+                .with_context(|| format!("training {}", args.file.display())),
+            None,
+        ),
+        crate::Backend::Rtde => {
+            match crate::train_robot::train(&args.robot, &config, &options, &mut watch) {
+                Ok((o, log)) => (Ok(o), Some(log)),
+                Err(e) => (
+                    Err(e.context(format!("training {}", args.file.display()))),
+                    None,
+                ),
+            }
+        }
+    };
     watch.finish_bar();
     let recorder = watch.recorder.take();
     if let Some(e) = watch.error.take() {
@@ -237,6 +258,7 @@ pub(crate) fn train(args: &TrainArgs) -> anyhow::Result<ExitCode> {
     }
     pintwin_slm::write_outputs(&args.out, &config, &outcome)
         .with_context(|| format!("writing the results into {}", args.out.display()))?;
+    crate::train_robot::append_report(&args.out, &outcome, cell.as_ref(), threads)?;
     let ev = &outcome.evaluation;
     outln!(
         "{}: {} rollouts in {:.1} s on {} threads ({:.1} s evaluation)",

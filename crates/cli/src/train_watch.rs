@@ -225,6 +225,12 @@ pub(crate) struct TrainWatch {
     pub(crate) recorder: Option<TrainingRecorder>,
     /// The first error met while recording (the run goes on; it is reported at the end).
     pub(crate) error: Option<anyhow::Error>,
+    /// Rollouts per iteration, iterations, and when this process started training.
+    per_iteration: usize,
+    iterations: usize,
+    started: std::time::Instant,
+    /// Rollouts finished one at a time in this process.
+    done_here: usize,
 }
 
 fn style(template: &str) -> ProgressStyle {
@@ -252,6 +258,10 @@ impl TrainWatch {
             eval_quarter: 0,
             recorder,
             error: None,
+            per_iteration: config.population * config.episodes_per_candidate,
+            iterations: config.iterations,
+            started: std::time::Instant::now(),
+            done_here: 0,
         }
     }
 
@@ -317,6 +327,34 @@ impl Monitor for TrainWatch {
             r.iteration(p.iteration - 1, record, &episodes);
             let flushed = r.flush();
             self.keep(flushed);
+        }
+    }
+
+    fn rollout_done(
+        &mut self,
+        job: &pintwin_slm::RolloutJob,
+        m: &pintwin_slm::RolloutMetrics,
+        done: usize,
+        total: usize,
+    ) {
+        self.done_here += 1;
+        let elapsed_s = self.started.elapsed().as_secs_f64();
+        let finished = job.iteration * self.per_iteration + done;
+        let left = (self.iterations * self.per_iteration + 2 * self.eval_rollouts)
+            .saturating_sub(finished);
+        let left_s = elapsed_s / self.done_here as f64 * left as f64;
+        let line = format!(
+            "iteration {}/{}, rollout {done}/{total}: reward {:.3} ({}), elapsed {elapsed_s:.1} \
+             s, about {left_s:.0} s left ({left} rollouts)",
+            job.iteration + 1,
+            self.iterations,
+            m.reward,
+            m.outcome
+        );
+        if self.bar.is_hidden() {
+            eprintln!("{line}");
+        } else {
+            self.bar.set_message(line);
         }
     }
 

@@ -47,6 +47,13 @@ pub struct Checkpoint {
     pub fingerprint: String,
     /// Finished iterations, in order.
     pub history: Vec<IterationRecord>,
+    /// Rollouts of the unfinished iteration (or held-out evaluation) run one at a time on one
+    /// arm, in job order (see [`crate::RolloutRunner::sequential`]); empty otherwise.
+    #[serde(default)]
+    pub partial: Vec<RolloutRow>,
+    /// Rollouts that were aborted (faults, stop requests), in order; never rewarded.
+    #[serde(default)]
+    pub aborted: Vec<crate::AbortedRollout>,
 }
 
 impl Checkpoint {
@@ -118,6 +125,8 @@ mod tests {
                 rollouts: Vec::new(),
                 wall_s: 1.5,
             }],
+            partial: Vec::new(),
+            aborted: Vec::new(),
         };
         cp.save(&path).unwrap();
         assert_eq!(Checkpoint::load(&path, "a").unwrap(), cp);

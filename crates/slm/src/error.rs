@@ -64,6 +64,28 @@ pub enum SlmError {
     /// The rayon thread pool cannot be built.
     #[error("thread pool: {0}")]
     ThreadPool(String),
+    /// A rollout on one arm did not finish (a fault, or a stop request): the checkpoint holds
+    /// the rollouts before it, and `resume` runs it again.
+    #[error(
+        "{} at iteration {}, candidate {candidate}, episode {episode}: {reason} (checkpoint {})",
+        match kind { crate::StopKind::Fault => "rollout aborted", crate::StopKind::Interrupted => "stopped before the rollout" },
+        if *iteration == usize::MAX { "evaluation".to_owned() } else { (iteration + 1).to_string() },
+        checkpoint.display()
+    )]
+    Stopped {
+        /// Fault or stop request.
+        kind: crate::StopKind,
+        /// Iteration, from 0 (`usize::MAX`: the held-out evaluation).
+        iteration: usize,
+        /// Candidate.
+        candidate: usize,
+        /// Episode.
+        episode: usize,
+        /// What happened.
+        reason: String,
+        /// The checkpoint written.
+        checkpoint: PathBuf,
+    },
     /// An external executor (see `external`) could not run a generation's rollouts.
     #[error("rollout executor: {0}")]
     Executor(String),

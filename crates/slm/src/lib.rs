@@ -9,6 +9,7 @@ mod observe;
 mod plot;
 mod report;
 mod rollout;
+mod serial;
 mod space;
 mod trainer;
 
@@ -23,10 +24,11 @@ pub use plot::{learning_curve, reward_range};
 pub use report::{correlation_table, curve_csv, pearson, timing_csv, write_outputs};
 pub use rollout::{
     ArmFactory, ArmRunner, FAILED_INSERTION_REWARD, FAILED_PIM_REWARD, PIM_MAX_TRIALS, PimRunner,
-    RolloutJob, RolloutMetrics, RolloutRunner, guarded,
+    RolloutJob, RolloutMetrics, RolloutRunner, guarded, rollout_setup, run_rollout_episode,
 };
+pub use serial::{AbortedRollout, RolloutStop, StopKind};
 pub use space::{Dimension, ParamSpace, full_key, project_keys};
 pub use trainer::{
-    EVALUATION_SEED, EvalStats, Evaluation, Progress, TrainOptions, TrainOutcome, train,
+    EVALUATION_SEED, EvalStats, Evaluation, Progress, TrainOptions, TrainOutcome, first_job, train,
     train_monitored, train_with, train_with_monitor,
 };

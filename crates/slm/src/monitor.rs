@@ -86,6 +86,18 @@ pub trait Monitor {
         let _ = (progress, record, episodes);
     }
 
+    /// A rollout run one at a time on one arm finished: `done` of the iteration's `total`
+    /// (only sequential runners, see [`crate::RolloutRunner::sequential`]).
+    fn rollout_done(
+        &mut self,
+        job: &RolloutJob,
+        metrics: &RolloutMetrics,
+        done: usize,
+        total: usize,
+    ) {
+        let _ = (job, metrics, done, total);
+    }
+
     /// The held-out evaluation starts: `rollouts` in all (both parameter sets).
     fn evaluation_started(&mut self, rollouts: usize) {
         let _ = rollouts;

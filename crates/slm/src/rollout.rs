@@ -66,7 +66,8 @@ pub struct RolloutMetrics {
 }
 
 impl RolloutMetrics {
-    fn failed(outcome: RolloutOutcome, note: String, reward: f64) -> Self {
+    /// A rollout that failed abnormally: `outcome`, why, and the penalty `reward`.
+    pub fn failed(outcome: RolloutOutcome, note: String, reward: f64) -> Self {
         Self {
             outcome,
             reward,
@@ -134,6 +135,21 @@ pub trait RolloutRunner: Sync {
     ) -> Result<Vec<RolloutMetrics>, SlmError> {
         use rayon::prelude::*;
         Ok(pool.install(|| jobs.par_iter().map(|j| self.run(j)).collect()))
+    }
+    /// Whether the rollouts run one at a time in job order on one arm (a robot cell): the
+    /// trainer then runs them through [`RolloutRunner::try_run`], checkpoints after each and
+    /// stops at an aborted one ([`crate::RolloutStop`]). Default false (a batch at a time).
+    fn sequential(&self) -> bool {
+        false
+    }
+    /// Runs one rollout, or says why it did not finish: a fault of the arm (not a reward) or a
+    /// request to stop before it. The default runs [`RolloutRunner::run_observed`].
+    fn try_run(
+        &self,
+        job: &RolloutJob,
+        observer: &mut dyn Observer,
+    ) -> Result<RolloutMetrics, crate::RolloutStop> {
+        Ok(self.run_observed(job, observer))
     }
 }
 
@@ -400,14 +416,7 @@ impl<'a, F: ArmFactory> ArmRunner<'a, F> {
         let failed = |note: String| {
             RolloutMetrics::failed(RolloutOutcome::Error, note, FAILED_INSERTION_REWARD)
         };
-        let mut scenario = self.scenario.clone();
-        scenario.params = job.params;
-        let site = scenario.sites()[0];
-        let seeds = EpisodeSeeds {
-            world: job.world_seed,
-            agent: job.agent_seed,
-        };
-        let mut setup = match EpisodeSetup::new(&scenario, &site, &self.kinematics, seeds) {
+        let (scenario, mut setup) = match rollout_setup(self.scenario, job, &self.kinematics) {
             Ok(s) => s,
             Err(e) => return failed(format!("episode set-up: {e}")),
         };
@@ -419,47 +428,86 @@ impl<'a, F: ArmFactory> ArmRunner<'a, F> {
                 Ok(a) => a,
                 Err(e) => return failed(format!("arm: {e}")),
             };
-        let options = EpisodeOptions {
-            max_duration_s: self.budget_s,
-        };
         // As a run recording: the true board and bent pins first.
         if observer.wants_ticks() {
             observer.observe(&setup.true_scene());
         }
-        let report = match run_episode(
+        match run_rollout_episode(
             &mut arm,
-            &setup.task,
-            &job.params,
-            &mut setup.proposer,
+            &mut setup,
+            job,
             &self.kinematics,
             observer,
-            &options,
+            self.budget_s,
         ) {
-            Ok(r) => r,
-            Err(e) => return failed(format!("episode: {e}")),
-        };
-        // The reward is the episode report's: one reward model, in one place.
-        RolloutMetrics {
-            success: report.success,
-            outcome: report.outcome.into(),
-            attempts: report.attempts,
-            t_insert_s: report.t_insert_s,
-            collisions: report.collisions,
-            peak_force_n: report.peak_force_n,
-            infeasible_plans: report.infeasible_plans,
-            pim_checks: report.pim_checks,
-            t_comp_s: report.t_comp_s,
-            plan_compute_s: report.plan_compute_s,
-            plan_wall_s: report.plan_wall_s,
-            wall_s: 0.0,
-            reward: report.reward_insertion,
-            note: if report.outcome == EpisodeOutcome::Timeout {
-                format!("no verdict within the budget of {} s", self.budget_s)
-            } else {
-                String::new()
-            },
+            Ok(m) => m,
+            Err(e) => failed(format!("episode: {e}")),
         }
     }
+}
+
+/// The scenario of one rollout (the base with the job's parameters) and its episode set-up
+/// (the job's world and agent seeds, the first site), as every arm-backed runner makes them.
+pub fn rollout_setup(
+    base: &Scenario,
+    job: &RolloutJob,
+    kinematics: &UrKinematics,
+) -> Result<(Scenario, EpisodeSetup), pintwin_episode::EpisodeError> {
+    let mut scenario = base.clone();
+    scenario.params = job.params;
+    let site = scenario.sites()[0];
+    let seeds = EpisodeSeeds {
+        world: job.world_seed,
+        agent: job.agent_seed,
+    };
+    let setup = EpisodeSetup::new(&scenario, &site, kinematics, seeds)?;
+    Ok((scenario, setup))
+}
+
+/// Runs the episode of one rollout on `arm` (standing at `setup.q0_rad`) and scores it with
+/// the episode report's reward; an error of the episode (the arm's included) is returned for
+/// the caller to judge.
+pub fn run_rollout_episode<A: Arm + ForceTorqueSensor + ?Sized>(
+    arm: &mut A,
+    setup: &mut EpisodeSetup,
+    job: &RolloutJob,
+    kinematics: &UrKinematics,
+    observer: &mut dyn Observer,
+    budget_s: f64,
+) -> Result<RolloutMetrics, pintwin_episode::EpisodeError> {
+    let options = EpisodeOptions {
+        max_duration_s: budget_s,
+    };
+    let report = run_episode(
+        arm,
+        &setup.task,
+        &job.params,
+        &mut setup.proposer,
+        kinematics,
+        observer,
+        &options,
+    )?;
+    // The reward is the episode report's: one reward model, in one place.
+    Ok(RolloutMetrics {
+        success: report.success,
+        outcome: report.outcome.into(),
+        attempts: report.attempts,
+        t_insert_s: report.t_insert_s,
+        collisions: report.collisions,
+        peak_force_n: report.peak_force_n,
+        infeasible_plans: report.infeasible_plans,
+        pim_checks: report.pim_checks,
+        t_comp_s: report.t_comp_s,
+        plan_compute_s: report.plan_compute_s,
+        plan_wall_s: report.plan_wall_s,
+        wall_s: 0.0,
+        reward: report.reward_insertion,
+        note: if report.outcome == EpisodeOutcome::Timeout {
+            format!("no verdict within the budget of {budget_s} s")
+        } else {
+            String::new()
+        },
+    })
 }
 
 impl<F: ArmFactory> RolloutRunner for ArmRunner<'_, F> {

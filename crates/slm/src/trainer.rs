@@ -172,6 +172,8 @@ pub struct TrainOutcome {
     pub start_values: Vec<f64>,
     /// Every iteration.
     pub history: Vec<IterationRecord>,
+    /// Rollouts aborted on the way (faults, stop requests; run again, never rewarded).
+    pub aborted: Vec<crate::AbortedRollout>,
     /// Held-out evaluation of the start and learned parameters.
     pub evaluation: Evaluation,
     /// Threads used.
@@ -272,27 +274,14 @@ pub fn train_with_monitor<R: RolloutRunner, E: RolloutRunner>(
             version: crate::checkpoint::CHECKPOINT_VERSION,
             fingerprint,
             history: Vec::new(),
+            partial: Vec::new(),
+            aborted: Vec::new(),
         }
     };
     checkpoint.history.truncate(config.iterations);
 
     let space = &config.space;
-    let n = space.len();
-    let mut es = Cmaes::new(
-        &space.start_normalised(),
-        CmaesOptions {
-            population_size: Some(config.population),
-            parent_number: Some(config.elite),
-            bounds: Some(Bounds::uniform(n, 0.0, 1.0)),
-            // tol_fun 0 never holds, so a converged step is reported as TolX.
-            stop: StopCriteria {
-                tol_x: config.tol_x,
-                tol_fun: 0.0,
-                ..StopCriteria::default()
-            },
-            ..CmaesOptions::new(config.sigma0, derive_seed(config.seed, &[20]))
-        },
-    )?;
+    let mut es = search(config)?;
     // Only a converged step stops a run early: the fitness is noisy, so the other criteria
     // (stagnating values, conditioning) say nothing about the parameters.
     let converged = |es: &Cmaes| config.tol_x > 0.0 && es.stop_reason() == Some(StopReason::TolX);
@@ -314,7 +303,20 @@ pub fn train_with_monitor<R: RolloutRunner, E: RolloutRunner>(
         let candidates: Vec<Vec<f64>> = es.ask().iter().map(|x| x.as_slice().to_vec()).collect();
         let values: Vec<Vec<f64>> = candidates.iter().map(|u| space.decode(u)).collect();
         let jobs = training_jobs(config, it, &values);
-        let (metrics, traces) = run_batch(runner, &jobs, &pool, record != RecordRollouts::None)?;
+        let (metrics, traces) = if runner.sequential() {
+            let total = jobs.len();
+            crate::serial::run_serial(
+                runner,
+                &jobs,
+                &|j| values[j.candidate].clone(),
+                record != RecordRollouts::None,
+                &mut checkpoint,
+                &cp_path,
+                &mut |done, job, m| monitor.rollout_done(job, m, done, total),
+            )?
+        } else {
+            run_batch(runner, &jobs, &pool, record != RecordRollouts::None)?
+        };
         let e = config.episodes_per_candidate;
         let fitness: Vec<f64> = metrics
             .chunks(e)
@@ -343,6 +345,7 @@ pub fn train_with_monitor<R: RolloutRunner, E: RolloutRunner>(
         };
         monitor.iteration(&summary(config, it, &rec, false), &rec, episodes);
         checkpoint.history.push(rec);
+        checkpoint.partial.clear();
         checkpoint.save(&cp_path)?;
     }
     let wall_s = start.elapsed().as_secs_f64();
@@ -358,6 +361,7 @@ pub fn train_with_monitor<R: RolloutRunner, E: RolloutRunner>(
         &pool,
         [&start_params, &learned_params],
         monitor,
+        (&mut checkpoint, &cp_path),
     )?;
     // A safe learner hands out no regression: the learned set only when shown no worse.
     let kept_start = !evaluation.learned_is_no_worse();
@@ -375,12 +379,51 @@ pub fn train_with_monitor<R: RolloutRunner, E: RolloutRunner>(
         start_params,
         start_values,
         history: checkpoint.history,
+        aborted: checkpoint.aborted,
         evaluation,
         threads,
         wall_s,
         eval_wall_s: t_eval.elapsed().as_secs_f64(),
         converged_after,
     })
+}
+
+/// The run's CMA-ES, seeded from the run's seed.
+fn search(config: &TrainConfig) -> Result<Cmaes, SlmError> {
+    let space = &config.space;
+    let n = space.len();
+    Ok(Cmaes::new(
+        &space.start_normalised(),
+        CmaesOptions {
+            population_size: Some(config.population),
+            parent_number: Some(config.elite),
+            bounds: Some(Bounds::uniform(n, 0.0, 1.0)),
+            // tol_fun 0 never holds, so a converged step is reported as TolX.
+            stop: StopCriteria {
+                tol_x: config.tol_x,
+                tol_fun: 0.0,
+                ..StopCriteria::default()
+            },
+            ..CmaesOptions::new(config.sigma0, derive_seed(config.seed, &[20]))
+        },
+    )?)
+}
+
+/// The first rollout a run of `config` carries out (iteration 0, candidate 0, episode 0), as
+/// the trainer builds it (`pintwin train --dry-run` shows its commands).
+pub fn first_job(config: &TrainConfig) -> Result<RolloutJob, SlmError> {
+    let mut es = search(config)?;
+    let candidates: Vec<Vec<f64>> = es.ask().iter().map(|x| x.as_slice().to_vec()).collect();
+    let values: Vec<Vec<f64>> = candidates.iter().map(|u| config.space.decode(u)).collect();
+    training_jobs(config, 0, &values)
+        .into_iter()
+        .next()
+        .ok_or_else(|| SlmError::Invalid {
+            path: config.path.clone(),
+            key: "train.population".into(),
+            value: config.population.to_string(),
+            expected: "gives no rollout".into(),
+        })
 }
 
 fn training_jobs(config: &TrainConfig, it: usize, values: &[Vec<f64>]) -> Vec<RolloutJob> {
@@ -422,6 +465,7 @@ fn evaluate<E: RolloutRunner>(
     pool: &rayon::ThreadPool,
     sets: [&Params; 2],
     monitor: &mut dyn Monitor,
+    (checkpoint, cp_path): (&mut Checkpoint, &std::path::Path),
 ) -> Result<Evaluation, SlmError> {
     let k = config.eval_rollouts;
     let jobs: Vec<RolloutJob> = sets
@@ -447,11 +491,27 @@ fn evaluate<E: RolloutRunner>(
     };
     monitor.evaluation_started(jobs.len());
     let (mut metrics, mut traces) = (Vec::with_capacity(jobs.len()), Vec::new());
-    for chunk in jobs.chunks(step.max(1)) {
-        let (m, t) = run_batch(eval, chunk, pool, record != RecordRollouts::None)?;
-        metrics.extend(m);
-        traces.extend(t);
-        monitor.evaluation_progress(metrics.len(), jobs.len());
+    if eval.sequential() {
+        // One at a time on one arm, checkpointed after each (resumed where it stopped).
+        let total = jobs.len();
+        let (m, t) = crate::serial::run_serial(
+            eval,
+            &jobs,
+            &|j| config.space.values_of(sets[j.candidate]),
+            record != RecordRollouts::None,
+            checkpoint,
+            cp_path,
+            &mut |done, _, _| monitor.evaluation_progress(done, total),
+        )?;
+        metrics = m;
+        traces = t;
+    } else {
+        for chunk in jobs.chunks(step.max(1)) {
+            let (m, t) = run_batch(eval, chunk, pool, record != RecordRollouts::None)?;
+            metrics.extend(m);
+            traces.extend(t);
+            monitor.evaluation_progress(metrics.len(), jobs.len());
+        }
     }
     let (a, b) = metrics.split_at(k);
     let d: Vec<f64> = a.iter().zip(b).map(|(s, l)| l.reward - s.reward).collect();

@@ -307,6 +307,27 @@ impl<A> VcHandle<A> {
         f(&mut lock(&self.shared.arm))
     }
 
+    /// Replaces the wrapped arm between episodes, as a controller restarted with `arm` would
+    /// be: the program stops, a program not yet picked up is dropped, and the model starts
+    /// again from the new arm's state (safety mode normal, registers cleared); connections
+    /// stay open. A test double loads the next rollout's world this way. Returns the old arm.
+    pub fn replace_arm(&self, arm: A) -> Result<A, RtdeError>
+    where
+        A: Arm + ForceTorqueSensor,
+    {
+        let mut core = lock(&self.shared.core);
+        self.shared.halt_program(&mut core);
+        lock(&self.shared.script).text = None;
+        let mut held = lock(&self.shared.arm);
+        let old = std::mem::replace(&mut *held, arm);
+        let state = held.read_state().map_err(RtdeError::Arm)?;
+        let wrench = held.read_wrench().map_err(RtdeError::Arm)?;
+        drop(held);
+        core.model = model::Model::new(state, wrench, &self.shared.options.world_from_base);
+        self.shared.publish(&core, self::core::Publish::All);
+        Ok(old)
+    }
+
     fn stop_threads(&mut self) {
         self.faults.kill();
         for t in self.threads.drain(..) {

@@ -1,0 +1,399 @@
+//! `pintwin train --backend rtde` against `pintwin serve-rtde --lock-step --world-port` (the
+//! twin behind the virtual UR controller, loading each rollout's world): the same results as
+//! the same training on the twin with one thread, byte for byte; a fault injected mid-rollout
+//! (protective stop, killed controller) or a Ctrl-C stops the run with its checkpoint and
+//! `--resume` ends with the uninterrupted results; between rollouts the socket moves across
+//! only at or above the lift height.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::OnceLock;
+
+use crate::common::{pintwin, root};
+
+/// Kills the server when the test ends, whatever happens.
+struct Server {
+    child: std::process::Child,
+    /// `--host ADDR --script-port P --twin-worlds ADDR`.
+    args: Vec<String>,
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// `serve-rtde SCENARIO --lock-step --world-port 0` on free ports, with `extra` flags.
+fn serve(scenario: &str, extra: &[&str]) -> Server {
+    let file = root().join("scenarios").join(scenario);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pintwin"))
+        .args(["serve-rtde", file.to_str().unwrap()])
+        .args([
+            "--bind",
+            "127.0.0.1:0",
+            "--script-port",
+            "0",
+            "--dashboard-port",
+            "0",
+        ])
+        .args(["--lock-step", "--world-port", "0"])
+        .args(extra)
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stdout = child.stdout.take().unwrap();
+    let mut line = String::new();
+    BufReader::new(stdout).read_line(&mut line).unwrap();
+    let words: Vec<&str> = line.split_whitespace().collect();
+    let after = |key: &str| words[words.iter().position(|w| *w == key).unwrap() + 1].to_owned();
+    let script = after("script");
+    let args = vec![
+        "--host".to_owned(),
+        after("rtde"),
+        "--script-port".to_owned(),
+        script.rsplit(':').next().unwrap().to_owned(),
+        "--twin-worlds".to_owned(),
+        after("world"),
+        // Lock-step cycles take as long as the twin's physics.
+        "--stall-periods".to_owned(),
+        "1000".to_owned(),
+    ];
+    Server { child, args }
+}
+
+/// The short training settings: 2 iterations of 2 candidates, 2 held-out rollouts each.
+fn short(extra: &[&str]) -> Vec<String> {
+    let mut v: Vec<String> = [
+        "train.iterations=2",
+        "train.population=2",
+        "train.elite=1",
+        "train.eval_rollouts=2",
+    ]
+    .iter()
+    .flat_map(|s| ["--set".to_owned(), (*s).to_owned()])
+    .collect();
+    v.extend(extra.iter().map(|s| (*s).to_owned()));
+    v
+}
+
+fn occt_sia() -> PathBuf {
+    root().join("scenarios/train/learn-occt-sia.toml")
+}
+
+/// Runs `pintwin train FILE --out OUT ARGS`; its output.
+fn train(file: &Path, out: &Path, args: &[String]) -> std::process::Output {
+    let mut all = vec![
+        "train".to_owned(),
+        file.to_str().unwrap().to_owned(),
+        "--out".to_owned(),
+        out.to_str().unwrap().to_owned(),
+    ];
+    all.extend_from_slice(args);
+    let refs: Vec<&str> = all.iter().map(String::as_str).collect();
+    pintwin(&refs)
+}
+
+fn ok(o: &std::process::Output) {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// The short occt_sia training on the twin with one thread (run once for every test).
+fn twin_occt_sia() -> &'static Path {
+    static DIR: OnceLock<tempfile::TempDir> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        ok(&train(&occt_sia(), dir.path(), &short(&["--threads", "1"])));
+        dir
+    })
+    .path()
+}
+
+/// The results that must be the same bytes.
+fn assert_same_results(a: &Path, b: &Path) {
+    for f in [
+        "params.toml",
+        "learned.toml",
+        "cmaes-mean.toml",
+        "curve.csv",
+    ] {
+        let (x, y) = (
+            std::fs::read(a.join(f)).unwrap(),
+            std::fs::read(b.join(f)).unwrap(),
+        );
+        assert!(
+            x == y,
+            "{f} differs:\n{}\n---\n{}",
+            String::from_utf8_lossy(&x),
+            String::from_utf8_lossy(&y)
+        );
+    }
+}
+
+/// Every rollout's reward in curve.csv.
+fn rewards(dir: &Path) -> Vec<String> {
+    let csv = std::fs::read_to_string(dir.join("curve.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let i = header.iter().position(|h| *h == "reward").unwrap();
+    lines
+        .map(|l| l.split(',').nth(i).unwrap().to_owned())
+        .collect()
+}
+
+#[test]
+fn occt_sia_on_the_virtual_robot_learns_what_the_twin_learns() {
+    let twin = twin_occt_sia();
+    let server = serve("nominal.toml", &[]);
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("robot");
+    let path = dir.path().join("tool-path.csv");
+    let mut args = short(&["--backend", "rtde", "--tool-path", path.to_str().unwrap()]);
+    args.extend(server.args.iter().cloned());
+    ok(&train(&occt_sia(), &out, &args));
+    assert_same_results(twin, &out);
+    assert_eq!(rewards(&out).len(), 4);
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(report.contains("the virtual UR controller"), "{report}");
+    assert!(report.contains("per rollout"), "{report}");
+    check_tool_path(&path, 8);
+}
+
+/// Between rollouts the socket goes straight up while below the lift height and crosses only
+/// at or above it; `rollouts` rollouts each followed by a transfer.
+fn check_tool_path(path: &Path, rollouts: usize) {
+    let csv = std::fs::read_to_string(path).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (phase, x, y, h, lift) = (
+        col("phase"),
+        col("x_m"),
+        col("y_m"),
+        col("height_m"),
+        col("lift_height_m"),
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    let f = |r: &[&str], i: usize| -> f64 { r[i].parse().unwrap() };
+    let mut transfers = 0;
+    let mut below_checked = 0;
+    let mut i = 0;
+    while i < rows.len() {
+        let mut j = i;
+        while j < rows.len() && rows[j][phase] == rows[i][phase] && rows[j][1..4] == rows[i][1..4] {
+            j += 1;
+        }
+        if rows[i][phase] == "transfer" {
+            transfers += 1;
+            let first = &rows[i];
+            let mut last_h = f(first, h);
+            let mut above = false;
+            for r in &rows[i..j] {
+                let height = f(r, h);
+                if height >= f(r, lift) {
+                    above = true;
+                    continue;
+                }
+                // Below the lift height: only on the way up, above where the transfer began.
+                assert!(
+                    !above,
+                    "back below the lift height {} m in a transfer: {r:?}",
+                    f(r, lift)
+                );
+                let dxy =
+                    ((f(r, x) - f(first, x)).powi(2) + (f(r, y) - f(first, y)).powi(2)).sqrt();
+                assert!(
+                    dxy < 0.5e-3,
+                    "moved {dxy} m across below the lift height: {r:?}"
+                );
+                assert!(
+                    height >= last_h - 1e-6,
+                    "moved down below the lift height: {r:?}"
+                );
+                last_h = height;
+                below_checked += 1;
+            }
+        }
+        i = j;
+    }
+    assert!(
+        transfers >= rollouts,
+        "{transfers} transfers for {rollouts} rollouts"
+    );
+    assert!(
+        below_checked > 0,
+        "no transfer started below the lift height"
+    );
+}
+
+#[test]
+fn finetune_on_the_virtual_robot_learns_what_the_twin_learns() {
+    let previous = twin_occt_sia().join("learned.toml");
+    let file = root().join("scenarios/train/finetune.toml");
+    let set = format!("train.previous_params=[{:?}]", previous.to_str().unwrap());
+    let dir = tempfile::tempdir().unwrap();
+    let (a, b) = (dir.path().join("twin"), dir.path().join("robot"));
+    ok(&train(
+        &file,
+        &a,
+        &short(&["--set", &set, "--threads", "1"]),
+    ));
+    let server = serve("bent-pin.toml", &[]);
+    let mut args = short(&["--set", &set, "--backend", "rtde"]);
+    args.extend(server.args.iter().cloned());
+    ok(&train(&file, &b, &args));
+    assert_same_results(&a, &b);
+}
+
+/// A run stopped by `fault` (with `--inject-fault`), then resumed on a new controller.
+fn fault_then_resume(fault: &str, expect: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("robot");
+    let server = serve("nominal.toml", &["--inject-fault", fault]);
+    let mut args = short(&["--backend", "rtde"]);
+    args.extend(server.args.iter().cloned());
+    let o = train(&occt_sia(), &out, &args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("rollout aborted") && err.contains(expect),
+        "{err}"
+    );
+    assert!(err.contains("--resume"), "says what to do: {err}");
+    assert!(!out.join("params.toml").exists());
+    drop(server);
+    // The operator's recovery: a controller that serves again.
+    let server = serve("nominal.toml", &[]);
+    let mut args = short(&["--backend", "rtde", "--resume"]);
+    args.extend(server.args.iter().cloned());
+    ok(&train(&occt_sia(), &out, &args));
+    assert_same_results(twin_occt_sia(), &out);
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(
+        report.contains("Aborted") && report.contains(expect),
+        "{report}"
+    );
+}
+
+#[test]
+fn a_protective_stop_mid_rollout_aborts_it_and_resume_gives_the_uninterrupted_result() {
+    // The third rollout's 100th cycle: inside its episode (each takes over 300).
+    fault_then_resume("protective-stop@3:100", "protective stop");
+}
+
+#[test]
+fn a_killed_controller_mid_rollout_aborts_it_and_resume_gives_the_uninterrupted_result() {
+    // The fifth rollout (the held-out evaluation's first) at its 50th cycle.
+    fault_then_resume("kill@5:50", "connection");
+}
+
+#[test]
+fn ctrl_c_stops_at_a_rollout_boundary_and_resume_gives_the_uninterrupted_result() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("robot");
+    let path = dir.path().join("tool-path.csv");
+    let server = serve("nominal.toml", &[]);
+    let mut args = vec![
+        "train".to_owned(),
+        occt_sia().to_str().unwrap().to_owned(),
+        "--out".to_owned(),
+        out.to_str().unwrap().to_owned(),
+        "--tool-path".to_owned(),
+        path.to_str().unwrap().to_owned(),
+    ];
+    args.extend(short(&["--backend", "rtde"]));
+    args.extend(server.args.iter().cloned());
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pintwin"))
+        .args(&args)
+        .current_dir(root())
+        .stdin(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut err = BufReader::new(child.stderr.take().unwrap());
+    let mut seen = String::new();
+    // After the first rollout finished, the second is under way (or its world loading).
+    loop {
+        let mut line = String::new();
+        assert!(err.read_line(&mut line).unwrap() > 0, "ended early: {seen}");
+        seen.push_str(&line);
+        if line.contains("rollout 1/2") {
+            break;
+        }
+    }
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut err, &mut rest).unwrap();
+    let code = child.wait().unwrap().code();
+    assert_eq!(code, Some(1), "{seen}{rest}");
+    assert!(rest.contains("Ctrl-C"), "{rest}");
+    assert!(
+        rest.contains("stands still at the start pose") && rest.contains("--resume"),
+        "{rest}"
+    );
+    // The checkpoint holds the rollouts finished (at least the first) and the arm was left
+    // at the start: the tool path ends with the transfer back to it.
+    let cp = std::fs::read_to_string(out.join("checkpoint.json")).unwrap();
+    assert!(cp.contains("\"interrupted\""), "{cp}");
+    let csv = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        csv.lines().last().unwrap().starts_with("transfer,"),
+        "{csv}"
+    );
+    let mut args = short(&["--backend", "rtde", "--resume"]);
+    args.extend(server.args.iter().cloned());
+    ok(&train(&occt_sia(), &out, &args));
+    assert_same_results(twin_occt_sia(), &out);
+}
+
+#[test]
+fn dry_run_prints_the_first_rollouts_commands_and_trains_nothing() {
+    let server = serve("nominal.toml", &[]);
+    let dir = tempfile::tempdir().unwrap();
+    let mut args = vec!["train".to_owned(), occt_sia().to_str().unwrap().to_owned()];
+    args.extend(short(&["--backend", "rtde", "--dry-run"]));
+    args.extend(server.args.iter().cloned());
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = Command::new(env!("CARGO_BIN_EXE_pintwin"))
+        .args(&refs)
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        text.contains("the first rollout (iteration 1, candidate 0"),
+        "{text}"
+    );
+    let servos = text.lines().filter(|l| l.contains(": servo q_rad")).count();
+    assert!(servos > 100, "{servos} servo commands: {text}");
+    assert!(text.contains("0 setpoints sent"), "{text}");
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "wrote nothing"
+    );
+}
+
+#[test]
+fn the_pim_phase_refuses_the_robot() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = root().join("scenarios/train/learn-pim.toml");
+    let args: Vec<String> = ["--backend", "rtde", "--host", "127.0.0.1"]
+        .iter()
+        .map(|s| (*s).to_owned())
+        .collect();
+    let o = train(&file, dir.path(), &args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("pim phase learns on the geometric oracle"),
+        "{err}"
+    );
+}

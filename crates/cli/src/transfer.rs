@@ -2,7 +2,7 @@
 //! (straight up to the lift height, then across at or above it), within the safety layer's
 //! limits, and a check that the arm is still there before the next rollout starts.
 
-use pintwin_core::{Arm, ArmCommand, ArmState, Joints, Pose, safety::JointLimitsSpec};
+use pintwin_core::{Arm, ArmCommand, ArmState, Joints, Pose};
 use pintwin_kinematics::{IkOutcome, UrKinematics};
 
 /// Tool speed of a transfer (m/s): a tenth of the UR10's default safety limit of 1 m/s.
@@ -142,7 +142,7 @@ fn segment_steps(
     let distance_m = (to.translation.vector - from.translation.vector).norm();
     let angle_rad = from.rotation.angle_to(&to.rotation);
     let q_end = ik(kinematics, to, q)?;
-    let limits = JointLimitsSpec::ur10().velocity_rad_s;
+    let limits = kinematics.limits().safety_spec().velocity_rad_s;
     let joint_s = (0..6)
         .map(|j| (q_end[j] - q[j]).abs() / (limits[j] * TRANSFER_JOINT_SPEED_FRACTION))
         .fold(0.0, f64::max);

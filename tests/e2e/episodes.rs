@@ -148,3 +148,42 @@ fn at_the_two_newton_guard_no_shipped_scenario_damages_a_pin() {
         }
     }
 }
+
+/// dip16 with the board 0.25 mm off where it was seen (no camera noise): the pins land on
+/// the 0.1 mm entry chamfer (0.2 mm clearance, 0.3 mm at the mouth).
+const ON_THE_CHAMFER: [&str; 4] = [
+    "--set",
+    "world.perception_error_m=[0.00025, 0.0]",
+    "--set",
+    "world.perception_sigma_m=[0.0, 0.0]",
+];
+
+#[test]
+fn pushed_on_the_chamfer_past_the_guard_pins_yield_and_the_report_says_so() {
+    // At the stack's 2 N guard the chamfer guides the pins in without harm.
+    let (_, guarded, _) = run_json("dip16.toml", 6, &ON_THE_CHAMFER);
+    assert_eq!(guarded["outcome"], "inserted", "{guarded}");
+    assert_eq!(guarded["damaged_pins"], 0);
+    // With the guard raised to 50 N (the safety limit to 200 N) the first attempt presses the
+    // pins on the chamfer and down their holes: they bend past their yield onset.
+    let raised = [
+        &ON_THE_CHAMFER[..],
+        &[
+            "--set",
+            "sia.collision_threshold_n=50",
+            "--set",
+            "safety.max_force_n=200",
+        ],
+    ]
+    .concat();
+    let (_, pushed, _) = run_json("dip16.toml", 6, &raised);
+    let damaged = pushed["damaged_pins"].as_u64().unwrap();
+    assert!(damaged > 0, "{pushed}");
+    assert!(f(&pushed, "peak_force_n") > 20.0, "{pushed}");
+    assert_eq!(pushed["success"], false);
+    assert_eq!(
+        pushed["outcome"],
+        format!("inserted, {damaged} pins damaged").as_str()
+    );
+    assert_eq!(pushed["reason"], "socket inserted");
+}

@@ -2,7 +2,10 @@
 //! collider fixed to the socket body along the pin's rest shape, which carries the
 //! manufacturing bend and any permanent set), axially rigid against the board's top face and
 //! chamfer (rapier contacts), laterally a spring against the hole wall (a penalty force of the
-//! pin's bending stiffness on the rest shape's overlap with the wall). Its tip deflects by
+//! pin's bending stiffness on the rest shape's overlap with the wall). On the chamfer the pin
+//! gives way: the cone's lateral push (by lever, as at the tip) bends it, and its collider
+//! follows that deflection (relaxed over [`CHAMFER_GIVE_TIME_S`]), so a tip pressed on the
+//! chamfer slides toward its hole as a real pin does. Its tip deflects by
 //! F / k under a lateral tip force F and it yields, with linear kinematic hardening, above the
 //! damage force; it is damaged, too, when the top face pushes it axially past its Euler
 //! buckling load.
@@ -41,6 +44,9 @@ pub(crate) struct Pin {
     pub(crate) on_top: bool,
     /// The lateral tip force of the step being taken, tool frame (N).
     pub(crate) pending_force_n: Vector2<f64>,
+    /// The tip's deflection under the chamfer's lateral push that the collider follows, tool
+    /// frame (m); zero off the chamfer.
+    pub(crate) give_m: Vector2<f64>,
 }
 
 impl Pin {
@@ -51,11 +57,36 @@ impl Pin {
 
     /// The unloaded tip in the tool frame (on a sphere of the pin's length about the root).
     pub(crate) fn rest_tip_in_tool(&self) -> Vector3<f64> {
-        let d = self.rest_offset_m();
+        self.tip_at_offset(self.rest_offset_m())
+    }
+
+    /// The tip of the pin's collider in the tool frame: the rest shape moved by the chamfer's
+    /// give.
+    pub(crate) fn collider_tip_in_tool(&self) -> Vector3<f64> {
+        self.tip_at_offset(self.rest_offset_m() + self.give_m)
+    }
+
+    fn tip_at_offset(&self, d: Vector2<f64>) -> Vector3<f64> {
         let z = (self.length_m * self.length_m - d.norm_squared())
             .max(0.0)
             .sqrt();
         Vector3::new(self.root_in_tool.x + d.x, self.root_in_tool.y + d.y, -z)
+    }
+
+    /// Moves the give toward the deflection `chamfer_force_n / k` of this step's chamfer push
+    /// (tool frame XY, N, at the tip), over [`CHAMFER_GIVE_TIME_S`]; returns whether it
+    /// changed. Off the chamfer a zero give stays zero, so boards without a chamfer never move
+    /// a pin's collider this way.
+    pub(crate) fn relax_give(&mut self, chamfer_force_n: Vector2<f64>, dt_s: f64) -> bool {
+        if chamfer_force_n == Vector2::zeros() && self.give_m == Vector2::zeros() {
+            return false;
+        }
+        let target = chamfer_force_n / self.stiffness_n_per_m;
+        self.give_m += (target - self.give_m) * (dt_s / CHAMFER_GIVE_TIME_S).min(1.0);
+        if target == Vector2::zeros() && self.give_m.norm() < 1e-9 {
+            self.give_m = Vector2::zeros();
+        }
+        true
     }
 
     /// The stiffness (N/m) against a lateral force at `arm_m` from the root along the pin: a
@@ -88,6 +119,11 @@ impl Pin {
     }
 }
 
+/// The time over which a pin's collider follows the chamfer's push (s). The pin itself
+/// responds in microseconds; the lag keeps the rigid chamfer contact and the moving collider
+/// from chattering (a step's give would otherwise open the contact, and the next close it).
+pub(crate) const CHAMFER_GIVE_TIME_S: f64 = 0.002;
+
 /// The cap on the wall contact's stiffness relative to the tip's (a contact at half the
 /// length or nearer the root counts as at half the length).
 pub(crate) const MAX_STIFFNESS_RATIO: f64 = 8.0;
@@ -112,6 +148,7 @@ mod tests {
             peak_force_n: 0.0,
             on_top: false,
             pending_force_n: Vector2::zeros(),
+            give_m: Vector2::zeros(),
         }
     }
 
@@ -127,5 +164,31 @@ mod tests {
         // Reloading to the same force does not yield further.
         assert!(!p.load(Vector2::new(4.5, 0.0)));
         assert!((p.stiffness_at_n_per_m(0.00175) - 8.0 * 50_000.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_collider_gives_way_to_the_chamfer_and_springs_back_off_it() {
+        let mut p = pin();
+        let dt = 0.001;
+        // Nothing on the chamfer: nothing moves.
+        assert!(!p.relax_give(Vector2::zeros(), dt));
+        assert_eq!(p.collider_tip_in_tool(), p.rest_tip_in_tool());
+        // A steady 2 N push: the give approaches F / k = 40 um, half the way in a step of half
+        // the relaxation time.
+        let push = Vector2::new(-2.0, 0.0);
+        assert!(p.relax_give(push, dt));
+        assert!((p.give_m.x + 2.0 / 50_000.0 * dt / CHAMFER_GIVE_TIME_S).abs() < 1e-15);
+        for _ in 0..50 {
+            p.relax_give(push, dt);
+        }
+        assert!((p.give_m.x + 4e-5).abs() < 1e-9, "{:?}", p.give_m);
+        let tip = p.collider_tip_in_tool();
+        assert!((tip.x + 4e-5).abs() < 1e-9 && tip.z < -0.0034);
+        // Off the chamfer it springs back to the rest shape, exactly.
+        for _ in 0..200 {
+            p.relax_give(Vector2::zeros(), dt);
+        }
+        assert_eq!(p.give_m, Vector2::zeros());
+        assert!(!p.relax_give(Vector2::zeros(), dt));
     }
 }

@@ -17,6 +17,7 @@ use crate::plate::{DrilledPlate, Feature};
 use crate::urdf::{ArmModel, BodySpec, ShapeSpec};
 use crate::{PhysicsSettings, SimError};
 
+mod board_forces;
 mod multirate;
 
 /// Collider tag of arm links (not behind the wrist sensor).
@@ -302,6 +303,7 @@ impl TwinWorld {
                 on_top: false,
                 pending_force_n: Vector2::zeros(),
                 peak_axial_force_n: 0.0,
+                give_m: Vector2::zeros(),
             };
             place_pin_collider(&mut world, &pin);
             pins.push(pin);
@@ -548,90 +550,6 @@ impl TwinWorld {
         }
     }
 
-    /// Sum of the contact forces the board applies to gripper, socket and pins (world frame),
-    /// and their torque about the tool origin.
-    fn contact_wrench(&self) -> WorldWrench {
-        let dt = self.world.integration_parameters.dt;
-        let origin = self.world_from_tool().translation.vector;
-        let mut w = WorldWrench::default();
-        let pairs = self.board_colliders.iter().flat_map(|&board| {
-            self.world
-                .narrow_phase
-                .contact_pairs_with(board)
-                .map(move |pair| (board, pair))
-        });
-        for (board, pair) in pairs {
-            let (other, board_is_first) = if pair.collider1 == board {
-                (pair.collider2, true)
-            } else {
-                (pair.collider1, false)
-            };
-            let Some(other_c) = self.world.colliders.get(other) else {
-                continue;
-            };
-            if other_c.user_data != TAG_TOOL {
-                continue;
-            }
-            let Some(c1) = self.world.colliders.get(pair.collider1) else {
-                continue;
-            };
-            let pose1 = *c1.position();
-            for m in pair.solver_manifolds() {
-                let n = vec_from_rapier(m.data.normal);
-                for pt in &m.points {
-                    let d = &pt.data;
-                    if d.impulse == 0.0 && d.tangent_impulse.norm() == 0.0 {
-                        continue;
-                    }
-                    let ws = d.warmstart_tangent_impulse.norm();
-                    let tangent = if ws > 0.0 {
-                        vec_from_rapier(d.warmstart_tangent_world) * (d.tangent_impulse.norm() / ws)
-                    } else {
-                        Vector3::zeros()
-                    };
-                    // Impulse on collider 1 from collider 2: against the normal (which points
-                    // from 1 to 2), plus friction.
-                    let on_first = -n * d.impulse + tangent;
-                    let on_tool = if board_is_first { -on_first } else { on_first } / dt;
-                    let p = vec_from_rapier(pose1.transform_point(pt.local_p1));
-                    w.force_n += on_tool;
-                    w.torque_nm += (p - origin).cross(&on_tool);
-                }
-            }
-        }
-        w
-    }
-
-    /// After a step: each pin takes its lateral tip force (elastic deflection, yielding; a
-    /// yielded pin's collider moves to its new rest shape) and notes whether it rests on the
-    /// board's top face.
-    fn update_pins(&mut self) {
-        let plate = self.board_colliders[0];
-        let dt = self.world.integration_parameters.dt;
-        for i in 0..self.pins.len() {
-            let force = self.pins[i].pending_force_n;
-            if self.pins[i].load(force) {
-                place_pin_collider(&mut self.world, &self.pins[i]);
-            }
-            let collider = self.pins[i].collider;
-            // The top-face contact is the pair's first manifold (see `dispatch`).
-            let top = self
-                .world
-                .narrow_phase
-                .contact_pair(plate, collider)
-                .and_then(|pair| pair.manifolds().first())
-                .filter(|m| !m.points.is_empty())
-                .map(|m| m.points.iter().map(|p| p.data.impulse).sum::<f64>() / dt);
-            let pin = &mut self.pins[i];
-            pin.on_top = top.is_some();
-            let axial_n = top.unwrap_or(0.0);
-            pin.peak_axial_force_n = pin.peak_axial_force_n.max(axial_n);
-            if axial_n > pin.buckling_force_n {
-                pin.damaged = true;
-            }
-        }
-    }
-
     /// World position of each pin tip (rest shape plus elastic deflection).
     pub(crate) fn pin_tips_in_world(&self) -> Vec<Vector3<f64>> {
         let world_from_tool = self.world_from_socket();
@@ -660,9 +578,10 @@ impl TwinWorld {
     }
 }
 
-/// Puts `pin`'s axis collider along its rest shape on the socket body.
-fn place_pin_collider(world: &mut PhysicsWorld, pin: &Pin) {
-    let tip = pin.rest_tip_in_tool();
+/// Puts `pin`'s axis collider along its rest shape (moved by the chamfer's give) on the
+/// socket body.
+pub(super) fn place_pin_collider(world: &mut PhysicsWorld, pin: &Pin) {
+    let tip = pin.collider_tip_in_tool();
     let root = Vector3::new(pin.root_in_tool.x, pin.root_in_tool.y, 0.0);
     let dir = (tip - root).normalize();
     let rot = UnitQuaternion::rotation_between(&-Vector3::z(), &dir)

@@ -119,3 +119,45 @@ fn pushed_sideways_to_twenty_newtons_in_the_holes_a_pin_against_its_wall_yields(
     let rest = arm.pin_rest_tip_offsets_m()[2];
     assert!(rest.x < 1.5e-4 - 1e-6, "rest tip offset {rest:?}");
 }
+
+#[test]
+fn a_pin_pressed_on_the_chamfer_bends_toward_its_hole_and_slides_in() {
+    // The paper's board with a 0.1 mm entry chamfer (free radius 0.2 mm in the hole, 0.3 mm at
+    // the mouth) and pin 2 bent 0.24 mm in +X: its tip lands on the cone while the straight
+    // pins stand over their holes. The cone's push bends pin 2 toward its hole's axis and it
+    // slides in without yielding. (Bending it the 40 um past the clearance takes 2 N of lateral
+    // push, and with friction 0.3 on the 45-degree cone some 3.6 N of axial force: more than
+    // the stack's 2 N guard, so the test guards at 10 N.)
+    let bend_m = 2.4e-4;
+    let mut truth = truth_with(&[(2, nalgebra::Vector2::new(bend_m, 0.0))]);
+    truth.task.board.chamfer_m = 1e-4;
+    let f_damage = truth.task.component.pin_damage_force_n();
+    let target = truth.task.nominal_pose;
+    // Tips 0.5 mm above the board.
+    let start = shifted(&target, 0.0, 0.0, crate::common::INSERTION_DEPTH_M + 5e-4);
+    let (mut arm, q0) = arm_at(&truth, &start, 13);
+    let board_from_world = arm.world_from_board().inverse();
+    let mut least_offset_on_cone_m = f64::INFINITY;
+    let mut tripped = false;
+    crate::common::straight_line(&mut arm, q0, &start, &target, 5e-3, 20, |arm, r| {
+        let tip = board_from_world * nalgebra::Point3::from(arm.pin_tip_positions_in_world()[2]);
+        // On the cone: between the top plane and the chamfer's foot.
+        if tip.z < 0.0 && tip.z > -1e-4 {
+            least_offset_on_cone_m = least_offset_on_cone_m.min(arm.pin_tip_offsets_m()[2].x);
+        }
+        tripped |= r.measured_force_n > 10.0;
+        tripped
+    });
+    assert!(!tripped, "the 10 N guard tripped");
+    assert!(
+        least_offset_on_cone_m < bend_m - 5e-6,
+        "pin 2 on the cone deflected to {least_offset_on_cone_m} m (rest {bend_m} m)"
+    );
+    assert_eq!(arm.pins_through_board(), 8);
+    assert!(arm.damaged_pins().is_empty(), "{:?}", arm.damaged_pins());
+    let peak = arm.pin_peak_forces_n()[2];
+    assert!(
+        peak > 0.0 && peak < f_damage,
+        "pin 2's peak tip force {peak} N"
+    );
+}

@@ -397,3 +397,78 @@ fn the_pim_phase_refuses_the_robot() {
         "{err}"
     );
 }
+
+#[test]
+fn a_robot_rollout_is_recorded_as_a_twin_rollout_is() {
+    use pintwin_viz::decode::summarize;
+    let dir = tempfile::tempdir().unwrap();
+    let (twin_rrd, robot_rrd) = (dir.path().join("twin.rrd"), dir.path().join("robot.rrd"));
+    let record = |rrd: &Path| {
+        vec![
+            "--record".to_owned(),
+            rrd.to_str().unwrap().to_owned(),
+            "--record-rollouts".to_owned(),
+            "all".to_owned(),
+        ]
+    };
+    let mut args = short(&["--threads", "1"]);
+    args.extend(record(&twin_rrd));
+    ok(&train(&occt_sia(), &dir.path().join("twin"), &args));
+    let server = serve("nominal.toml", &[]);
+    let mut args = short(&["--backend", "rtde"]);
+    args.extend(record(&robot_rrd));
+    args.extend(server.args.iter().cloned());
+    ok(&train(&occt_sia(), &dir.path().join("robot"), &args));
+    let (t, r) = (
+        summarize(&twin_rrd).unwrap(),
+        summarize(&robot_rrd).unwrap(),
+    );
+    let rollouts = |s: &pintwin_viz::decode::RecordingSummary| -> Vec<String> {
+        s.entities
+            .keys()
+            .filter(|k| k.starts_with("rollouts/") || k.starts_with("evaluation/"))
+            .cloned()
+            .collect()
+    };
+    let (tk, rk) = (rollouts(&t), rollouts(&r));
+    assert!(rk.len() > 8 * 10, "{rk:?}");
+    // The robot's recording has every entity the twin's has, but what only the twin knows:
+    // the true pin defects and the feasible region they make.
+    let twin_only = |k: &str| k.contains("/pim/truth") || k.contains("/pim/feasible/");
+    let missing: Vec<&String> = tk
+        .iter()
+        .filter(|k| !rk.contains(k) && !twin_only(k))
+        .collect();
+    assert!(missing.is_empty(), "not recorded on the robot: {missing:?}");
+    assert!(rk.iter().all(|k| !twin_only(k)), "the robot knows no truth");
+    assert!(tk.iter().any(|k| twin_only(k)));
+    for p in [
+        "rollouts/iteration_0001/candidate_01/episode_0000",
+        "evaluation/learned/episode_0001",
+    ] {
+        let force = format!("{p}/plots/wrench/force");
+        assert_eq!(t.temporal(&force), r.temporal(&force), "{force}");
+        assert!(r.temporal(&force) > 100, "{force}");
+    }
+}
+
+#[test]
+fn max_wall_s_stops_at_a_rollout_boundary_and_resume_continues() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("robot");
+    let server = serve("nominal.toml", &[]);
+    // A budget spent before the first rollout could start.
+    let mut args = short(&["--backend", "rtde", "--max-wall-s", "1e-9"]);
+    args.extend(server.args.iter().cloned());
+    let o = train(&occt_sia(), &out, &args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("wall-clock budget is spent") && err.contains("--resume"),
+        "{err}"
+    );
+    let mut args = short(&["--backend", "rtde", "--resume"]);
+    args.extend(server.args.iter().cloned());
+    ok(&train(&occt_sia(), &out, &args));
+    assert_same_results(twin_occt_sia(), &out);
+}

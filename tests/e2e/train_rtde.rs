@@ -472,3 +472,67 @@ fn max_wall_s_stops_at_a_rollout_boundary_and_resume_continues() {
     ok(&train(&occt_sia(), &out, &args));
     assert_same_results(twin_occt_sia(), &out);
 }
+
+/// The run of [`fault_then_resume`]'s protective stop on a terminal (util-linux `script` gives
+/// it a pseudo-terminal), answering the operator's prompt with `answer`; its exit code.
+fn on_a_terminal(out: &Path, answer: &str) -> (Option<i32>, String) {
+    use std::io::Write;
+    let server = serve("nominal.toml", &["--inject-fault", "protective-stop@3:100"]);
+    let mut cmd = format!(
+        "{} train {} --out {}",
+        env!("CARGO_BIN_EXE_pintwin"),
+        occt_sia().display(),
+        out.display()
+    );
+    for a in short(&["--backend", "rtde"]).iter().chain(&server.args) {
+        cmd.push(' ');
+        cmd.push_str(a);
+    }
+    let mut child = Command::new("script")
+        .args(["-qefc", &cmd, "/dev/null"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .expect("util-linux `script` runs (it gives the run a terminal)");
+    let mut stdin = child.stdin.take().unwrap();
+    let mut lines = BufReader::new(child.stdout.take().unwrap());
+    let mut seen = String::new();
+    loop {
+        let mut line = String::new();
+        assert!(lines.read_line(&mut line).unwrap() > 0, "no prompt: {seen}");
+        seen.push_str(&line);
+        if line.contains("press Enter") {
+            break;
+        }
+    }
+    stdin.write_all(answer.as_bytes()).unwrap();
+    stdin.flush().unwrap();
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut lines, &mut rest).unwrap();
+    seen.push_str(&rest);
+    (child.wait().unwrap().code(), seen)
+}
+
+#[test]
+fn on_a_terminal_enter_retries_the_aborted_rollout_and_q_stops() {
+    let dir = tempfile::tempdir().unwrap();
+    let retried = dir.path().join("retried");
+    let (code, text) = on_a_terminal(&retried, "\n");
+    assert_eq!(code, Some(0), "{text}");
+    assert!(
+        text.contains("rollout aborted (iteration 2, candidate 0, episode 0)"),
+        "{text}"
+    );
+    assert!(text.contains("protective stop"), "{text}");
+    assert_same_results(twin_occt_sia(), &retried);
+    let report = std::fs::read_to_string(retried.join("report.md")).unwrap();
+    assert!(
+        report.contains("retried after the operator recovered"),
+        "{report}"
+    );
+    let stopped = dir.path().join("stopped");
+    let (code, text) = on_a_terminal(&stopped, "q\n");
+    assert_eq!(code, Some(1), "{text}");
+    assert!(text.contains("--resume"), "{text}");
+    assert!(!stopped.join("params.toml").exists());
+}

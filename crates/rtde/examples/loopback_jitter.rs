@@ -6,7 +6,8 @@
 //!
 //! `cargo run --release -p pintwin-rtde --example loopback_jitter [CYCLES] [STALL_PERIODS]
 //! [RT_PRIORITY]`: RT_PRIORITY (default 0, none) is the `SCHED_FIFO` priority asked for the
-//! backend's reader and the controller's cycle and writer threads.
+//! backend's reader and stall watch and the controller's cycle and session threads; the
+//! control loop (this main thread) then asks for 10 less, as `pintwin run --backend rtde` does.
 
 use std::time::{Duration, Instant};
 
@@ -152,6 +153,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         stall_periods,
         rt_priority: (rt_priority > 0).then_some(rt_priority),
     };
+    if let Some(p) = setup.rt_priority {
+        pintwin_rtde::realtime::request(Some(p.saturating_sub(10).max(1)), "the control loop");
+    }
     jitter(cycles, setup)?;
     fault_latency("controller killed", setup, |f| f.kill())?;
     fault_latency("stream stalled", setup, |f| f.stall_stream(true))?;

@@ -1,6 +1,6 @@
 //! `UrRtdeArm`: the `Arm` and `ForceTorqueSensor` of a UR controller over RTDE.
 
-use std::net::{SocketAddr, TcpStream};
+use std::net::SocketAddr;
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
@@ -13,7 +13,8 @@ use pintwin_core::{
 use super::handshake::{self, Setup};
 use super::options::{RtdeOptions, RunMode};
 use super::state::ControllerState;
-use super::stream::{Reader, Shared, Writer, lock_writer, undelivered};
+use super::stream::{Reader, Shared, Writer, lock_writer};
+use super::watch::StallWatch;
 use crate::link::Received;
 use crate::{ControlProgram, ControllerVersion, Package, RtdeError, TextMessage};
 
@@ -68,6 +69,11 @@ fn next_token() -> i32 {
     i32::try_from(mixed.max(1)).unwrap_or(1)
 }
 
+/// `stall_timeout_periods` controller periods at `frequency_hz`.
+fn stall_timeout(options: &RtdeOptions, frequency_hz: f64) -> Duration {
+    Duration::from_secs_f64(options.stall_timeout_periods.max(0.0) / frequency_hz)
+}
+
 /// A UR arm driven over RTDE by the project's control program.
 ///
 /// Each driver cycle sends exactly one input package (the setpoint given to `command` since
@@ -83,8 +89,7 @@ pub struct UrRtdeArm {
     shared: Arc<Shared>,
     writer: Option<Arc<Mutex<Writer>>>,
     reader: Option<JoinHandle<()>>,
-    /// The socket, to ask how many bytes wait unread (the stall judgement).
-    probe: TcpStream,
+    watch: Option<JoinHandle<()>>,
     current: ControllerState,
     last_seq: u64,
     stats: StreamStats,
@@ -208,10 +213,21 @@ impl UrRtdeArm {
             faulting: None,
             rt_priority: options.rt_priority,
         };
+        let watch = StallWatch {
+            shared: Arc::clone(&shared),
+            writer: writer.clone(),
+            probe,
+            timeout: stall_timeout(&options, setup.frequency_hz),
+            rt_priority: options.rt_priority,
+        };
         let handle = std::thread::Builder::new()
             .name("rtde-reader".to_owned())
             .spawn(move || reader.run())
             .map_err(|e| RtdeError::io("reader thread", &e))?;
+        let watch = std::thread::Builder::new()
+            .name("rtde-stall-watch".to_owned())
+            .spawn(move || watch.run())
+            .map_err(|e| RtdeError::io("stall watch thread", &e))?;
         Ok(Self {
             host: host.to_owned(),
             options,
@@ -221,7 +237,7 @@ impl UrRtdeArm {
             shared,
             writer,
             reader: Some(handle),
-            probe,
+            watch: Some(watch),
             current: start_state,
             last_seq: 0,
             stats: StreamStats::default(),
@@ -284,9 +300,11 @@ impl UrRtdeArm {
             .writer
             .as_ref()
             .map_or(0, |w| lock_writer(w).setpoints_sent);
+        let s = self.shared.lock();
         StreamStats {
             setpoints_sent,
-            reader_realtime: self.shared.lock().realtime,
+            reader_late: s.reader_late,
+            reader_realtime: s.realtime,
             ..self.stats
         }
     }
@@ -302,7 +320,7 @@ impl UrRtdeArm {
     }
 
     fn stall_timeout(&self) -> Duration {
-        Duration::from_secs_f64(self.options.stall_timeout_periods.max(0.0) / self.frequency_hz)
+        stall_timeout(&self.options, self.frequency_hz)
     }
 
     /// Counts a control loop that came back more than one period late ("control loop late by
@@ -376,12 +394,14 @@ impl UrRtdeArm {
         }
         let timeout = self.stall_timeout();
         let sent_at = Instant::now();
-        // Give up waiting for the reader after this long even if it never ran (a host this
-        // starved cannot drive an arm).
-        let reader_cap = sent_at + (timeout * 10).max(Duration::from_millis(100));
+        // Give up waiting even if the stall watch never ran (a host this starved cannot drive
+        // an arm).
+        let backstop = sent_at + (timeout * 10).max(Duration::from_millis(100));
         let shared = Arc::clone(&self.shared);
         let mut s = shared.lock();
-        let mut reader_late_counted = false;
+        // The stall watch judges the silence from now on (see `StallWatch`).
+        s.waiting_since = Some(sent_at);
+        shared.changed.notify_all();
         loop {
             let fresh = s.seq > self.last_seq;
             if fresh && let Some(latest) = &s.latest {
@@ -392,42 +412,30 @@ impl UrRtdeArm {
                 self.last_seq = s.seq;
             }
             if let Some(f) = s.fault.clone() {
+                s.waiting_since = None;
                 drop(s);
                 return Err(self.trip(f));
             }
             if fresh {
                 break;
             }
-            // Silence is measured from the newest package's arrival (or this cycle's inputs,
-            // whichever is later). Past the deadline it is the controller's only when no
-            // package waits unread in the socket or in the reader's hands: otherwise the delay
-            // is the backend's own (its reader not scheduled yet), waited out.
-            let deadline = s.last_rx.max(sent_at) + timeout;
             let now = Instant::now();
-            let until = if now >= deadline {
-                let undelivered = undelivered(s.busy, &self.probe);
-                if !undelivered || now >= reader_cap {
-                    let silence_s = now.duration_since(s.last_rx).as_secs_f64();
-                    drop(s);
-                    return Err(self.trip(RtdeError::Stalled {
-                        silence_s,
-                        timeout_s: timeout.as_secs_f64(),
-                    }));
-                }
-                if !reader_late_counted {
-                    self.stats.reader_late += 1;
-                    reader_late_counted = true;
-                }
-                reader_cap
-            } else {
-                deadline
-            };
+            if now >= backstop {
+                let silence_s = now.duration_since(s.last_rx).as_secs_f64();
+                s.waiting_since = None;
+                drop(s);
+                return Err(self.trip(RtdeError::Stalled {
+                    silence_s,
+                    timeout_s: timeout.as_secs_f64(),
+                }));
+            }
             s = shared
                 .changed
-                .wait_timeout(s, until - now)
+                .wait_timeout(s, backstop - now)
                 .map(|(g, _)| g)
                 .unwrap_or_else(|p| p.into_inner().0);
         }
+        s.waiting_since = None;
         drop(s);
         self.last_cycle_end = Some(Instant::now());
         Ok(Tick {
@@ -446,7 +454,11 @@ impl UrRtdeArm {
             }
             w.close();
         }
-        if let Some(h) = self.reader.take() {
+        self.shared.changed.notify_all();
+        for h in [self.reader.take(), self.watch.take()]
+            .into_iter()
+            .flatten()
+        {
             let _ = h.join();
         }
         self.writer = None;

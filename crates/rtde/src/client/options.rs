@@ -49,8 +49,8 @@ pub struct RtdeOptions {
     /// Time allowed for the control program to report that it runs; default 5 s.
     pub program_start_timeout: Duration,
     /// No data package for this many controller periods after the newest one arrived (or
-    /// after a cycle's inputs were sent, whichever is later), measured on the reader thread's
-    /// clock, is a stalled stream; default 2.
+    /// after a cycle's inputs were sent, whichever is later), with none waiting unread, while
+    /// the control loop waits for its cycle, is a stalled stream; default 2.
     pub stall_timeout_periods: f64,
     /// The control loop coming back this late (s beyond one period) is a fault; less is
     /// counted in [`crate::StreamStats::loop_late`]. Default 0.05 s, half the watchdog's.
@@ -66,8 +66,8 @@ pub struct RtdeOptions {
     pub world_from_base: Pose,
     /// servoj parameters.
     pub servo: ServoParams,
-    /// `SCHED_FIFO` priority of the reader thread (1..=99), so that a loaded host does not
-    /// delay the packages' reading; refused (no privilege): one warning line, normal priority.
+    /// `SCHED_FIFO` priority of the reader and stall-watch threads (1..=99), so that a loaded
+    /// host does not delay the packages' reading or the stall verdict; refused (no privilege): one warning line, normal priority.
     /// `None`: normal priority. Default `None`; [`RtdeOptions::for_run`] asks for
     /// [`crate::realtime::DEFAULT_RT_PRIORITY`].
     pub rt_priority: Option<u8>,

@@ -35,6 +35,10 @@ pub(crate) struct StreamState {
     pub(crate) busy: bool,
     /// The reader thread runs at real-time priority.
     pub(crate) realtime: bool,
+    /// While the control loop waits for its cycle: when it sent the cycle's inputs.
+    pub(crate) waiting_since: Option<Instant>,
+    /// Deadlines at which a package had arrived that the reader had not handed over yet.
+    pub(crate) reader_late: u64,
     /// The first fault, latched.
     pub(crate) fault: Option<RtdeError>,
     /// Text messages from the controller.
@@ -58,6 +62,8 @@ impl Shared {
                 last_rx: Instant::now(),
                 busy: false,
                 realtime: false,
+                waiting_since: None,
+                reader_late: 0,
                 fault: None,
                 messages: Vec::new(),
             }),

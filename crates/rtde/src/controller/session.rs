@@ -262,6 +262,9 @@ fn handle<A: Arm + ForceTorqueSensor>(shared: &Shared<A>, session: &SessionShare
             setup_inputs(shared, session, &names, &faults.unknown_variables)
         }
         Package::Start => {
+            // Under the cycle's lock, so that no cycle falls between the phase reset and the
+            // start state: the first decimated package is then a full period after it.
+            let core = lock(&shared.core);
             let mut st = lock(&session.state);
             let success = !st.outputs.is_empty() || !st.inputs.is_empty();
             st.streaming = success;
@@ -272,7 +275,6 @@ fn handle<A: Arm + ForceTorqueSensor>(shared: &Shared<A>, session: &SessionShare
             session.send(&Package::StartReply { success });
             if success {
                 // The first package goes out at once (the client's start state).
-                let core = lock(&shared.core);
                 session.publish(&core.model, 1.0 / shared.period_s, Publish::All);
             } else {
                 session.message(MessageLevel::Error, "start without a recipe");

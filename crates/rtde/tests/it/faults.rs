@@ -144,6 +144,28 @@ fn a_stalled_stream_stops_the_backend() {
 }
 
 #[test]
+fn a_control_loop_that_computes_between_cycles_is_not_a_stall() {
+    // Lock-step: the controller is silent until the next cycle's inputs, as long as the
+    // backend computes. Only a wait for a cycle is judged, so this is no stall.
+    let vc = controller(memory_arm(0.008), Pacing::LockStep);
+    let options = RtdeOptions {
+        // The program's watchdog (0.5 s) and the loop-lateness limit outlast the computing.
+        watchdog_min_frequency_hz: 2.0,
+        max_loop_late_s: 1.0,
+        ..options_for(&vc, 2.0)
+    };
+    let mut ur = UrRtdeArm::connect(&vc.local_addr().to_string(), options).unwrap();
+    for k in 1..=3 {
+        ur.command(&ArmCommand::hold(ramp(k))).unwrap();
+        ur.wait_next_cycle().unwrap();
+        // Ten stall limits (16 ms at 125 Hz) of computing.
+        std::thread::sleep(Duration::from_millis(160));
+    }
+    assert!(ur.fault().is_none(), "{:?}", ur.fault());
+    assert_eq!(ur.stats().setpoints_sent, 3);
+}
+
+#[test]
 fn a_protective_stop_stops_the_backend() {
     let vc = controller(memory_arm(0.002), Pacing::LockStep);
     let mut ur =

@@ -28,13 +28,6 @@ pub(crate) fn connect(
     let addr = rtde_address(host);
     let flange_from_tool = kinematics.flange_from_tool();
     let options = RtdeOptions::for_run(script_port, stall_periods, dry_run, flange_from_tool);
-    // This thread is the control loop: on a loaded host a normal-priority loop misses cycles
-    // and the program's watchdog stops the arm. The process ends with the run, so it is not
-    // put back. Refused: one warning line, normal priority.
-    pintwin_rtde::realtime::request(
-        Some(pintwin_rtde::realtime::DEFAULT_CONTROL_RT_PRIORITY),
-        "the control loop",
-    );
     let arm = UrRtdeArm::connect(&addr, options)
         .with_context(|| format!("connecting to the UR controller at {addr}"))?;
     Ok(wrap_safety(arm, &scenario.safety, kinematics))

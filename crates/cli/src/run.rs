@@ -210,6 +210,14 @@ fn run_site(
         }
         Backend::Rtde => {
             let host = args.host.as_deref().unwrap_or_default();
+            // This thread is the control loop: on a loaded host a normal-priority loop misses
+            // cycles and the program's watchdog stops the arm. The process ends with the run,
+            // so it is not put back (training, which computes between rollouts, does not ask).
+            // Refused: one warning line, normal priority.
+            pintwin_rtde::realtime::request(
+                Some(pintwin_rtde::realtime::DEFAULT_CONTROL_RT_PRIORITY),
+                "the control loop",
+            );
             let mut arm = crate::rtde::connect(
                 host,
                 args.script_port,

@@ -15,7 +15,7 @@ use thread_priority::{
 /// for unless told otherwise (`SCHED_FIFO` 1..=99; kernel threads sit at 99 and 50).
 pub const DEFAULT_RT_PRIORITY: u8 = 80;
 /// The priority for a control loop driving the backend (below the reader's, which it waits
-/// for): `pintwin run --backend rtde` asks it for its main thread.
+/// for): `pintwin run --backend rtde` asks it for its control loop.
 pub const DEFAULT_CONTROL_RT_PRIORITY: u8 = 70;
 
 static WARNED: AtomicBool = AtomicBool::new(false);

@@ -137,8 +137,7 @@ pub(crate) fn run(args: &ProbeArgs) -> anyhow::Result<ExitCode> {
     let text = serde_json::to_string_pretty(&report).context("encoding the probe's report")?;
     println!("{text}");
     if let Some(path) = &args.json {
-        std::fs::write(path, format!("{text}\n"))
-            .with_context(|| format!("writing {}", path.display()))?;
+        crate::outputs::write_atomic(path, format!("{text}\n").as_bytes())?;
     }
     Ok(ExitCode::SUCCESS)
 }

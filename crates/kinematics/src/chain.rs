@@ -1,11 +1,10 @@
 //! Reads the serial chain (joint origins, axes, fixed offsets, limits) out of a URDF.
 
-use std::collections::HashMap;
-
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::error::KinematicsError;
 use crate::limits::JointLimits;
+use crate::model::UrdfModel;
 
 /// The link whose frame is the tool frame.
 pub const TOOL_LINK: &str = "tool";
@@ -48,36 +47,12 @@ pub(crate) fn isometry_from_origin(origin: &urdf_rs::Pose) -> Isometry3<f64> {
 }
 
 impl SerialChain {
-    pub(crate) fn from_robot(robot: &urdf_rs::Robot) -> Result<Self, KinematicsError> {
-        for needed in [TOOL_LINK, FLANGE_LINK] {
-            if !robot.links.iter().any(|l| l.name == needed) {
-                return Err(KinematicsError::MissingLink { link: needed });
-            }
+    pub(crate) fn from_model(model: &UrdfModel) -> Result<Self, KinematicsError> {
+        if model.link(FLANGE_LINK).is_none() {
+            return Err(KinematicsError::MissingLink { link: FLANGE_LINK });
         }
-        let mut by_child: HashMap<&str, &urdf_rs::Joint> = HashMap::new();
-        for joint in &robot.joints {
-            if by_child.insert(joint.child.link.as_str(), joint).is_some() {
-                return Err(KinematicsError::BrokenChain {
-                    link: joint.child.link.clone(),
-                    reason: "the link is the child of more than one joint".to_owned(),
-                });
-            }
-        }
-        // Walk from the tool up to the root.
-        let mut path: Vec<&urdf_rs::Joint> = Vec::new();
-        let mut link = TOOL_LINK;
-        while let Some(joint) = by_child.get(link) {
-            if path.len() > robot.joints.len() {
-                return Err(KinematicsError::BrokenChain {
-                    link: link.to_owned(),
-                    reason: "the joints form a loop".to_owned(),
-                });
-            }
-            path.push(joint);
-            link = joint.parent.link.as_str();
-        }
-        let root_link = link.to_owned();
-        path.reverse();
+        let root_link = model.root_link().to_owned();
+        let path: Vec<&urdf_rs::Joint> = model.chain().collect();
 
         let found = path
             .iter()

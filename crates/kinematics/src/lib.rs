@@ -5,6 +5,7 @@ mod dh;
 mod error;
 mod ik;
 mod limits;
+mod model;
 mod ready;
 mod types;
 mod ur;
@@ -14,6 +15,9 @@ pub use dh::DhParameters;
 pub use error::KinematicsError;
 pub use ik::{IkOptions, IkOutcome, Singularity};
 pub use limits::JointLimits;
+pub use model::UrdfModel;
 pub use ready::READY_Q_RAD;
 pub use types::{Joints, Pose};
 pub use ur::{UR10_URDF, UrKinematics};
+/// The URDF parser whose types [`UrdfModel`] hands out (so its users need no copy of it).
+pub use urdf_rs;

@@ -9,6 +9,7 @@ use crate::dh::{DhParameters, UrForm};
 use crate::error::KinematicsError;
 use crate::ik::IkOptions;
 use crate::limits::JointLimits;
+use crate::model::UrdfModel;
 use crate::{Joints, Pose};
 
 /// The UR10 description shipped with the project (`assets/ur10.urdf`).
@@ -38,7 +39,7 @@ impl Default for UrKinematics {
 impl UrKinematics {
     /// The project's UR10, from the URDF embedded at build time (`assets/ur10.urdf`).
     pub fn ur10() -> Self {
-        match Self::from_urdf_str(UR10_URDF) {
+        match Self::from_model(UrdfModel::ur10()) {
             Ok(kinematics) => kinematics,
             // The embedded asset is checked by this crate's tests.
             Err(e) => panic!("the embedded assets/ur10.urdf is invalid: {e}"),
@@ -52,10 +53,12 @@ impl UrKinematics {
     /// `Tx(a_{i-1}) Rx(alpha_{i-1}) Tz(d_i)` of the standard UR DH table and each axis is
     /// `+Z`; any fixed joints between the root and joint 1 form the base pose.
     pub fn from_urdf_str(urdf: &str) -> Result<Self, KinematicsError> {
-        let robot = urdf_rs::read_from_string(urdf).map_err(|e| KinematicsError::Parse {
-            message: e.to_string(),
-        })?;
-        let chain = SerialChain::from_robot(&robot)?;
+        Self::from_model(&UrdfModel::from_urdf_str(urdf)?)
+    }
+
+    /// Builds the kinematics from the parsed model (see [`UrKinematics::from_urdf_str`]).
+    pub fn from_model(model: &UrdfModel) -> Result<Self, KinematicsError> {
+        let chain = SerialChain::from_model(model)?;
         let form = UrForm::from_chain(&chain)?;
         Ok(Self {
             chain,
@@ -66,12 +69,7 @@ impl UrKinematics {
 
     /// Builds the kinematics from a URDF file (see [`UrKinematics::from_urdf_str`]).
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Self, KinematicsError> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| KinematicsError::Io {
-            path: path.to_owned(),
-            source,
-        })?;
-        Self::from_urdf_str(&text)
+        Self::from_model(&UrdfModel::from_urdf_file(path)?)
     }
 
     /// The same kinematics with other inverse-kinematics tolerances.

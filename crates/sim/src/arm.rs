@@ -10,7 +10,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
-use pintwin_kinematics::UrKinematics;
+use pintwin_kinematics::{UrKinematics, UrdfModel};
 
 use crate::servo::ServoReference;
 use crate::urdf::ArmModel;
@@ -70,8 +70,8 @@ impl SimArm {
         seed: u64,
         settings: PhysicsSettings,
     ) -> Result<SimArm, SimError> {
-        Self::from_urdf_str(
-            pintwin_kinematics::UR10_URDF,
+        Self::from_model(
+            UrdfModel::ur10(),
             truth,
             twin,
             initial_q_rad,
@@ -90,6 +90,22 @@ impl SimArm {
         seed: u64,
         settings: PhysicsSettings,
     ) -> Result<SimArm, SimError> {
+        let model = UrdfModel::from_urdf_str(urdf).map_err(|e| SimError::Urdf {
+            message: e.to_string(),
+        })?;
+        Self::from_model(&model, truth, twin, initial_q_rad, seed, settings)
+    }
+
+    /// Like [`SimArm::with_settings`] with the arm of the parsed URDF `model` (the one model
+    /// the kinematics and the recordings read too).
+    pub fn from_model(
+        model: &UrdfModel,
+        truth: &WorldTruth,
+        twin: &TwinParams,
+        initial_q_rad: Joints,
+        seed: u64,
+        settings: PhysicsSettings,
+    ) -> Result<SimArm, SimError> {
         truth.task.validate()?;
         twin.validate("twin")?;
         let n = truth.task.component.pin_count();
@@ -99,7 +115,8 @@ impl SimArm {
                 found: truth.defects.tip_offsets_m.len(),
             });
         }
-        let model = ArmModel::from_urdf_str(urdf, pintwin_kinematics::TOOL_LINK)?;
+        let kinematics = UrKinematics::from_model(model).ok();
+        let model = ArmModel::from_model(model)?;
         let dt_s = twin.physics_dt_s;
         let period_s = 1.0 / twin.driver_rate_hz;
         let steps_per_tick = ((period_s / dt_s).round() as u64).max(1);
@@ -115,7 +132,7 @@ impl SimArm {
             step_index: 0,
             tick: 0,
             rng: ChaCha8Rng::seed_from_u64(seed),
-            kinematics: UrKinematics::from_urdf_str(urdf).ok(),
+            kinematics,
             settings,
             coarse_ticks: 0,
             true_wrench: Wrench::default(),

@@ -4,6 +4,9 @@
 use nalgebra::{Translation3, UnitQuaternion, Vector3};
 use pintwin_core::Pose;
 
+use pintwin_kinematics::urdf_rs;
+use pintwin_kinematics::{TOOL_LINK, UrdfModel};
+
 use crate::SimError;
 
 /// One collision shape of a body, in the body frame.
@@ -96,34 +99,14 @@ fn merge_link(body: &mut BodySpec, link: &urdf_rs::Link, body_from_link: &Pose, 
 }
 
 impl ArmModel {
-    /// Parses `urdf` and follows the chain from its root link to `tool_link`.
-    pub(crate) fn from_urdf_str(urdf: &str, tool_link: &str) -> Result<Self, SimError> {
-        let robot = urdf_rs::read_from_string(urdf).map_err(|e| SimError::Urdf {
-            message: e.to_string(),
-        })?;
-        // The path from the tool link up to the root.
-        let mut path = Vec::new();
-        let mut current = tool_link.to_string();
-        while let Some(j) = robot.joints.iter().find(|j| j.child.link == current) {
-            path.push(j);
-            current = j.parent.link.clone();
-            if path.len() > robot.joints.len() {
-                return Err(SimError::UrdfContent {
-                    message: "the joint graph has a cycle".into(),
-                });
-            }
-        }
-        path.reverse();
+    /// The bodies and joints of `model`'s chain from its root link to the tool.
+    pub(crate) fn from_model(model: &UrdfModel) -> Result<Self, SimError> {
         let find_link = |name: &str| {
-            robot
-                .links
-                .iter()
-                .find(|l| l.name == name)
-                .ok_or_else(|| SimError::UrdfContent {
-                    message: format!("link {name} is named by a joint but not defined"),
-                })
+            model.link(name).ok_or_else(|| SimError::UrdfContent {
+                message: format!("link {name} is named by a joint but not defined"),
+            })
         };
-        let root = find_link(&current)?;
+        let root = find_link(model.root_link())?;
         let mut base = BodySpec {
             name: root.name.clone(),
             ..BodySpec::default()
@@ -132,7 +115,7 @@ impl ArmModel {
         let mut chain: Vec<(JointSpec, BodySpec)> = Vec::new();
         // Pose of the current link's frame in the current body's frame.
         let mut body_from_link = Pose::identity();
-        for j in path {
+        for j in model.chain() {
             let child = find_link(&j.child.link)?;
             let parent_from_joint = urdf_pose(&j.origin);
             match j.joint_type {
@@ -180,7 +163,7 @@ impl ArmModel {
         if chain.len() != 6 {
             return Err(SimError::UrdfContent {
                 message: format!(
-                    "the chain from {} to {tool_link} has {} revolute joints, not 6",
+                    "the chain from {} to {TOOL_LINK} has {} revolute joints, not 6",
                     base.name,
                     chain.len()
                 ),
@@ -200,7 +183,7 @@ mod tests {
 
     #[test]
     fn ur10_chain_has_six_joints_and_the_gripper_on_the_wrist() {
-        let m = ArmModel::from_urdf_str(pintwin_kinematics::UR10_URDF, "tool").unwrap();
+        let m = ArmModel::from_model(UrdfModel::ur10()).unwrap();
         assert_eq!(m.chain.len(), 6);
         let (_, wrist3) = &m.chain[5];
         let mass: f64 = wrist3.inertials.iter().map(|i| i.mass_kg).sum();

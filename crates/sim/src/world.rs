@@ -91,7 +91,7 @@ fn mass_properties(body: &BodySpec) -> MassProperties {
 }
 
 fn shape_collider(shape: &ShapeSpec) -> Option<ColliderBuilder> {
-    use urdf_rs::Geometry;
+    use pintwin_kinematics::urdf_rs::Geometry;
     // URDF cylinders and capsules run along Z, rapier's along Y.
     let y_to_z = Pose::from_parts(
         ::nalgebra::Translation3::identity(),

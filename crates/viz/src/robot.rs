@@ -3,13 +3,11 @@
 
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use pintwin_core::Joints;
+use pintwin_kinematics::{TOOL_LINK, UrdfModel, urdf_rs};
 use rerun::RecordingStream;
 
 use crate::VizError;
 use crate::convert::{f32x3, quat_xyzw};
-
-/// Name of the link whose frame is the tool frame (the end of the chain).
-const TOOL_LINK: &str = "tool";
 
 /// One collision primitive in its link's frame.
 #[derive(Debug, Clone, PartialEq)]
@@ -106,30 +104,27 @@ fn shapes_of(link: Option<&urdf_rs::Link>) -> Vec<Shape> {
 }
 
 impl RobotModel {
-    /// The chain of the URDF `text`, from its root to the link `tool`; revolute and continuous
-    /// joints take the joint angles in chain order.
+    /// The chain of the URDF `text`, from its root to the link `tool` (see
+    /// [`RobotModel::from_model`]).
+    #[cfg(test)]
     pub(crate) fn from_urdf_str(text: &str) -> Result<Self, VizError> {
-        let robot = urdf_rs::read_from_string(text).map_err(|e| VizError::Urdf {
+        let model = UrdfModel::from_urdf_str(text).map_err(|e| VizError::Urdf {
             message: e.to_string(),
         })?;
-        let mut path: Vec<&urdf_rs::Joint> = Vec::new();
-        let mut link = TOOL_LINK;
-        while let Some(joint) = robot.joints.iter().find(|j| j.child.link == link) {
-            if path.len() > robot.joints.len() {
-                return Err(VizError::Urdf {
-                    message: format!("the joints above link `{link}` form a loop"),
-                });
-            }
-            path.push(joint);
-            link = joint.parent.link.as_str();
-        }
+        Self::from_model(&model)
+    }
+
+    /// The chain of the parsed URDF `model`, from its root to the link `tool`; revolute and
+    /// continuous joints take the joint angles in chain order.
+    pub(crate) fn from_model(model: &UrdfModel) -> Result<Self, VizError> {
+        let path: Vec<&urdf_rs::Joint> = model.chain().collect();
         if path.is_empty() {
             return Err(VizError::Urdf {
                 message: format!("no joint leads to the link `{TOOL_LINK}`"),
             });
         }
-        path.reverse();
-        let find = |name: &str| robot.links.iter().find(|l| l.name == name);
+        let link = model.root_link();
+        let find = |name: &str| model.link(name);
         let mut links = vec![Link {
             name: link.to_owned(),
             parent_from_joint: Isometry3::identity(),
@@ -173,7 +168,7 @@ impl RobotModel {
 
     /// The project's UR10 (`assets/ur10.urdf`, as embedded in `pintwin-kinematics`).
     pub(crate) fn ur10() -> Result<Self, VizError> {
-        Self::from_urdf_str(pintwin_kinematics::UR10_URDF)
+        Self::from_model(UrdfModel::ur10())
     }
 
     /// `world_from_link` of every link at `q_rad`, written into `out` (one per link, root

@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+mod arm_runner;
 mod checkpoint;
 mod config;
 mod error;
@@ -13,6 +14,7 @@ mod serial;
 mod space;
 mod trainer;
 
+pub use arm_runner::{ArmFactory, ArmRunner, rollout_setup, run_rollout_episode};
 pub use checkpoint::{CHECKPOINT_VERSION, Checkpoint, IterationRecord, RolloutRow, write_atomic};
 pub use config::{Phase, TrainConfig, earlier_phase, missing_previous_params};
 pub use error::SlmError;
@@ -23,8 +25,8 @@ pub use monitor::{
 pub use plot::{learning_curve, reward_range};
 pub use report::{correlation_table, curve_csv, pearson, timing_csv, write_outputs};
 pub use rollout::{
-    ArmFactory, ArmRunner, FAILED_INSERTION_REWARD, FAILED_PIM_REWARD, PIM_MAX_TRIALS, PimRunner,
-    RolloutJob, RolloutMetrics, RolloutRunner, guarded, rollout_setup, run_rollout_episode,
+    FAILED_INSERTION_REWARD, FAILED_PIM_REWARD, PIM_MAX_TRIALS, PimRunner, RolloutJob,
+    RolloutMetrics, RolloutRunner, guarded,
 };
 pub use serial::{AbortedRollout, RolloutStop, StopKind};
 pub use space::{Dimension, ParamSpace, full_key, project_keys};

@@ -19,12 +19,17 @@ pub(crate) struct StopFlags {
 }
 
 impl StopFlags {
-    /// No stop requested; `max_wall_s` from now, no new rollout starts.
+    /// No stop requested; `max_wall_s` from now, no new rollout starts (a budget beyond what
+    /// the clock can represent is no budget).
     pub(crate) fn new(max_wall_s: Option<f64>) -> Self {
+        let deadline = max_wall_s.and_then(|s| {
+            let budget = Duration::try_from_secs_f64(s).ok()?;
+            Some((Instant::now().checked_add(budget)?, s))
+        });
         Self {
             soft: Arc::new(AtomicBool::new(false)),
             hard: Arc::new(AtomicBool::new(false)),
-            deadline: max_wall_s.map(|s| (Instant::now() + Duration::from_secs_f64(s), s)),
+            deadline,
         }
     }
 
@@ -168,5 +173,20 @@ impl<A: Arm> Arm for CycleBudget<A> {
 impl<A: ForceTorqueSensor> ForceTorqueSensor for CycleBudget<A> {
     fn read_wrench(&mut self) -> Result<Wrench, ArmError> {
         self.inner.read_wrench()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_spent_budget_stops_and_one_beyond_the_clock_never_does() {
+        let spent = StopFlags::new(Some(1e-9));
+        std::thread::sleep(Duration::from_millis(1));
+        assert!(spent.reason().is_some_and(|r| r.contains("--max-wall-s")));
+        // 1e300 s is finite and positive (it passes the flag's check) but no `Instant` holds it.
+        assert_eq!(StopFlags::new(Some(1e300)).reason(), None);
+        assert_eq!(StopFlags::new(None).reason(), None);
     }
 }

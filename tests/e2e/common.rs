@@ -27,3 +27,52 @@ pub(crate) fn scenario_files() -> Vec<PathBuf> {
     v.sort();
     v
 }
+
+/// `pintwin serve-rtde SCENARIO` (a file under `scenarios/`) on free loopback ports with
+/// `extra` flags; killed when dropped, whatever happens.
+pub(crate) struct ServeRtde {
+    child: std::process::Child,
+    /// The words of its first line: "serving NAME (seed S) as a UR controller: rtde ADDR script
+    /// ADDR ...".
+    words: Vec<String>,
+}
+
+impl ServeRtde {
+    /// Starts the server and waits for its first line.
+    pub(crate) fn start(scenario: &str, extra: &[&str]) -> Self {
+        use std::io::{BufRead, BufReader};
+        let file = root().join("scenarios").join(scenario);
+        let mut child = Command::new(env!("CARGO_BIN_EXE_pintwin"))
+            .args(["serve-rtde", file.to_str().unwrap()])
+            .args(["--bind", "127.0.0.1:0", "--script-port", "0"])
+            .args(["--dashboard-port", "0"])
+            .args(extra)
+            .stdout(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let stdout = child.stdout.take().unwrap();
+        let mut line = String::new();
+        BufReader::new(stdout).read_line(&mut line).unwrap();
+        let words = line.split_whitespace().map(str::to_owned).collect();
+        Self { child, words }
+    }
+
+    /// The address its first line gives after `key` (`rtde`, `script`, `world`).
+    pub(crate) fn addr(&self, key: &str) -> String {
+        let at = self.words.iter().position(|w| w == key);
+        let at = at.unwrap_or_else(|| panic!("no {key} address in {:?}", self.words));
+        self.words[at + 1].clone()
+    }
+
+    /// The port of the script address.
+    pub(crate) fn script_port(&self) -> String {
+        self.addr("script").rsplit(':').next().unwrap().to_owned()
+    }
+}
+
+impl Drop for ServeRtde {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}

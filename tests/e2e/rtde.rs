@@ -2,54 +2,17 @@
 //! twin behind a virtual UR controller, in lock-step, executing our control program) gives the
 //! report of `--backend sim`.
 
-use std::io::{BufRead, BufReader};
-use std::process::{Command, Stdio};
-
-use crate::common::root;
+use crate::common::ServeRtde;
 use crate::episodes::run_json;
-
-/// Kills the server when the test ends, whatever happens.
-struct Server(std::process::Child);
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
-}
 
 /// Runs scenario `name` with `seed` over RTDE against a lock-step `serve-rtde` (our control
 /// program executed by its URScript interpreter) and on the twin directly; the JSON reports
 /// must be the same bytes but for `damaged_pins`, which only the twin knows (null over RTDE).
 fn over_rtde_matches_the_twin(name: &str, seed: u64) -> serde_json::Value {
-    let file = root().join("scenarios").join(name);
     let seed_text = seed.to_string();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_pintwin"))
-        .args([
-            "serve-rtde",
-            file.to_str().unwrap(),
-            "--bind",
-            "127.0.0.1:0",
-            "--script-port",
-            "0",
-            "--dashboard-port",
-            "0",
-            "--seed",
-            &seed_text,
-            "--lock-step",
-        ])
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let stdout = child.stdout.take().unwrap();
-    let server = Server(child);
-    let mut line = String::new();
-    BufReader::new(stdout).read_line(&mut line).unwrap();
-    // "serving NAME (seed S) as a UR controller: rtde ADDR script ADDR"
-    let words: Vec<&str> = line.split_whitespace().collect();
-    let rtde = words[words.iter().position(|w| *w == "rtde").unwrap() + 1].to_owned();
-    let script = words[words.iter().position(|w| *w == "script").unwrap() + 1];
-    let script_port = script.rsplit(':').next().unwrap().to_owned();
+    let server = ServeRtde::start(name, &["--seed", &seed_text, "--lock-step"]);
+    let rtde = server.addr("rtde");
+    let script_port = server.script_port();
 
     let (_, over_rtde, rtde_text) = run_json(
         name,

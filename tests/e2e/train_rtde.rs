@@ -10,58 +10,35 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::OnceLock;
 
-use crate::common::{pintwin, root};
+use crate::common::{ServeRtde, pintwin, root};
 
-/// Kills the server when the test ends, whatever happens.
+/// A served controller and the flags that reach it.
 struct Server {
-    child: std::process::Child,
+    _serving: ServeRtde,
     /// `--host ADDR --script-port P --twin-worlds ADDR`.
     args: Vec<String>,
 }
 
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
 /// `serve-rtde SCENARIO --lock-step --world-port 0` on free ports, with `extra` flags.
 fn serve(scenario: &str, extra: &[&str]) -> Server {
-    let file = root().join("scenarios").join(scenario);
-    let mut child = Command::new(env!("CARGO_BIN_EXE_pintwin"))
-        .args(["serve-rtde", file.to_str().unwrap()])
-        .args([
-            "--bind",
-            "127.0.0.1:0",
-            "--script-port",
-            "0",
-            "--dashboard-port",
-            "0",
-        ])
-        .args(["--lock-step", "--world-port", "0"])
-        .args(extra)
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let stdout = child.stdout.take().unwrap();
-    let mut line = String::new();
-    BufReader::new(stdout).read_line(&mut line).unwrap();
-    let words: Vec<&str> = line.split_whitespace().collect();
-    let after = |key: &str| words[words.iter().position(|w| *w == key).unwrap() + 1].to_owned();
-    let script = after("script");
+    let mut flags = vec!["--lock-step", "--world-port", "0"];
+    flags.extend_from_slice(extra);
+    let serving = ServeRtde::start(scenario, &flags);
     let args = vec![
         "--host".to_owned(),
-        after("rtde"),
+        serving.addr("rtde"),
         "--script-port".to_owned(),
-        script.rsplit(':').next().unwrap().to_owned(),
+        serving.script_port(),
         "--twin-worlds".to_owned(),
-        after("world"),
+        serving.addr("world"),
         // Lock-step cycles take as long as the twin's physics.
         "--stall-periods".to_owned(),
         "1000".to_owned(),
     ];
-    Server { child, args }
+    Server {
+        _serving: serving,
+        args,
+    }
 }
 
 /// The short training settings: 2 iterations of 2 candidates, 2 held-out rollouts each.

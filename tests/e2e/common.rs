@@ -48,6 +48,7 @@ impl ServeRtde {
             .args(["--dashboard-port", "0"])
             .args(extra)
             .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
             .spawn()
             .unwrap();
         let stdout = child.stdout.take().unwrap();
@@ -67,6 +68,23 @@ impl ServeRtde {
     /// The port of the script address.
     pub(crate) fn script_port(&self) -> String {
         self.addr("script").rsplit(':').next().unwrap().to_owned()
+    }
+}
+
+impl ServeRtde {
+    /// Stops the server as a user would (SIGTERM) and returns how it exited and what it said
+    /// on stderr.
+    pub(crate) fn stop(mut self) -> (std::process::ExitStatus, String) {
+        use std::io::Read;
+        let pid = self.child.id().to_string();
+        let sent = Command::new("kill").args(["-TERM", &pid]).status().unwrap();
+        assert!(sent.success(), "kill -TERM {pid}");
+        let status = self.child.wait().unwrap();
+        let mut said = String::new();
+        if let Some(mut err) = self.child.stderr.take() {
+            err.read_to_string(&mut said).unwrap();
+        }
+        (status, said)
     }
 }
 

@@ -28,7 +28,14 @@ fn over_rtde_matches_the_twin(name: &str, seed: u64) -> serde_json::Value {
             "1000",
         ],
     );
-    drop(server);
+    // Stopped as a user would, it says what it served and how punctually.
+    let (status, said) = server.stop();
+    assert!(status.success(), "{status}: {said}");
+    let summary = said.lines().last().unwrap_or_default();
+    assert!(
+        summary.starts_with("serve-rtde: stopped: ") && summary.contains(", 1 RTDE sessions,"),
+        "{said}"
+    );
     let (_, on_twin, twin_text) = run_json(name, seed, &[]);
     assert_eq!(over_rtde["damaged_pins"], serde_json::Value::Null);
     assert!(on_twin["damaged_pins"].is_u64(), "{on_twin}");

@@ -13,6 +13,7 @@ mod progress;
 mod record;
 mod rtde;
 mod run;
+mod serve_report;
 mod stop;
 mod tool_path;
 mod train;

@@ -72,6 +72,21 @@ pub(crate) fn report(arm: &Safe<UrRtdeArm>, dry_run: bool) -> anyhow::Result<()>
     if st.reader_late > 0 {
         write!(out, "; reader late at {} deadlines", st.reader_late)?;
     }
+    if st.freeze_credits > 0 {
+        write!(
+            out,
+            "; this host froze during {} silences, by up to {:.1} ms (given back to the controller)",
+            st.freeze_credits,
+            st.max_freeze_credit_us as f64 / 1e3
+        )?;
+    }
+    if st.max_watch_late_us >= 1000 {
+        write!(
+            out,
+            "; stall watch late by up to {:.1} ms",
+            st.max_watch_late_us as f64 / 1e3
+        )?;
+    }
     writeln!(out)?;
     Ok(())
 }
@@ -178,8 +193,15 @@ pub(crate) fn serve(args: &ServeArgs) -> anyhow::Result<ExitCode> {
             .context("starting the world port")?;
     }
     let faults = handle.faults();
-    while !faults.is_killed() {
+    let stop = crate::serve_report::stop_on_signals()?;
+    let mut printer = crate::serve_report::LatenessPrinter::new(handle.period_s());
+    let mut err = std::io::stderr();
+    while !faults.is_killed() && !crate::serve_report::raised(&stop) {
         std::thread::sleep(std::time::Duration::from_millis(20));
+        printer.poll(&handle, &mut err);
     }
+    faults.kill();
+    printer.poll(&handle, &mut err);
+    printer.finish(&handle.stats(), &mut err);
     Ok(ExitCode::SUCCESS)
 }

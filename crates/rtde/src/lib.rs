@@ -21,6 +21,7 @@ pub use codec::package::{
 pub use codec::types::{DataType, Value};
 pub use controller::faults::FaultInjector;
 pub use controller::options::{Pacing, VcOptions};
+pub use controller::timing::{LateCycle, LateWrite, Lateness};
 pub use controller::{VcHandle, VcStats, VirtualController};
 pub use error::RtdeError;
 pub use program::ControlProgram;

@@ -51,6 +51,16 @@ pub struct StreamStats {
     /// Deadlines at which a package had arrived that the reader had not handed over yet (the
     /// backend's own scheduling delay, not the controller's silence), waited out.
     pub reader_late: u64,
+    /// The latest the stall watch judged a deadline after it passed (microseconds): its own
+    /// scheduling delay, which lengthens the silence it reports.
+    pub max_watch_late_us: u64,
+    /// The host's freezes were watched: the controller runs on this host and the pinned
+    /// real-time tickers could start (see `freeze`).
+    pub freeze_watched: bool,
+    /// Silences whose stall verdict was put off because a CPU of this host froze during them.
+    pub freeze_credits: u64,
+    /// The longest such put-off (microseconds).
+    pub max_freeze_credit_us: u64,
     /// The reader thread got the real-time priority it asked for.
     pub reader_realtime: bool,
 }
@@ -200,6 +210,10 @@ impl UrRtdeArm {
         };
 
         let probe = clone(&setup.link.stream)?;
+        let on_this_host = match (probe.peer_addr(), probe.local_addr()) {
+            (Ok(peer), Ok(local)) => super::freeze::same_host(peer.ip(), local.ip()),
+            _ => false,
+        };
         let shared = Arc::new(Shared::new(start_state.clone()));
         shared.lock().messages = std::mem::take(&mut setup.messages);
         let reader = Reader {
@@ -219,6 +233,9 @@ impl UrRtdeArm {
             probe,
             timeout: stall_timeout(&options, setup.frequency_hz),
             rt_priority: options.rt_priority,
+            freezes: (options.credit_host_freezes && on_this_host && options.rt_priority.is_some())
+                .then(super::freeze::FreezeWatch::start)
+                .flatten(),
         };
         let handle = std::thread::Builder::new()
             .name("rtde-reader".to_owned())
@@ -304,6 +321,11 @@ impl UrRtdeArm {
         StreamStats {
             setpoints_sent,
             reader_late: s.reader_late,
+            max_watch_late_us: u64::try_from(s.max_watch_late.as_micros()).unwrap_or(u64::MAX),
+            freeze_watched: s.freeze_watched,
+            freeze_credits: s.freeze_credits,
+            max_freeze_credit_us: u64::try_from(s.max_freeze_credit.as_micros())
+                .unwrap_or(u64::MAX),
             reader_realtime: s.realtime,
             ..self.stats
         }

@@ -71,6 +71,12 @@ pub struct RtdeOptions {
     /// `None`: normal priority. Default `None`; [`RtdeOptions::for_run`] asks for
     /// [`crate::realtime::DEFAULT_RT_PRIORITY`].
     pub rt_priority: Option<u8>,
+    /// For a controller on this host (loopback, or this host's own address) and with
+    /// `rt_priority` granted: watch this host's CPUs with a pinned `SCHED_FIFO` 99 ticker
+    /// each, and add the time a CPU was frozen during a silence to the stall limit (at most
+    /// 4 limits), since the controller could not run then either. Default `true`. A
+    /// controller on another machine is judged by the limit alone.
+    pub credit_host_freezes: bool,
 }
 
 impl Default for RtdeOptions {
@@ -89,6 +95,7 @@ impl Default for RtdeOptions {
             world_from_base: Pose::identity(),
             servo: ServoParams::default(),
             rt_priority: None,
+            credit_host_freezes: true,
         }
     }
 }

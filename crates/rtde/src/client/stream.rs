@@ -39,6 +39,14 @@ pub(crate) struct StreamState {
     pub(crate) waiting_since: Option<Instant>,
     /// Deadlines at which a package had arrived that the reader had not handed over yet.
     pub(crate) reader_late: u64,
+    /// The stall watch's latest wake-up past a deadline it judged (its own scheduling delay).
+    pub(crate) max_watch_late: Duration,
+    /// The host's freezes are watched (a controller on this host, real-time permitted).
+    pub(crate) freeze_watched: bool,
+    /// Silences whose verdict was put off because a CPU of this host froze during them.
+    pub(crate) freeze_credits: u64,
+    /// The longest such put-off.
+    pub(crate) max_freeze_credit: Duration,
     /// The first fault, latched.
     pub(crate) fault: Option<RtdeError>,
     /// Text messages from the controller.
@@ -64,6 +72,10 @@ impl Shared {
                 realtime: false,
                 waiting_since: None,
                 reader_late: 0,
+                max_watch_late: Duration::ZERO,
+                freeze_watched: false,
+                freeze_credits: 0,
+                max_freeze_credit: Duration::ZERO,
                 fault: None,
                 messages: Vec::new(),
             }),

@@ -7,15 +7,20 @@ use std::sync::atomic::Ordering;
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
+use super::freeze::FreezeWatch;
 use super::stream::{Shared, StreamState, Writer, lock_writer, undelivered};
 use crate::RtdeError;
 
 /// How often an idle watch rechecks shutdown.
 const IDLE_WAKE: Duration = Duration::from_millis(20);
+/// The most a silence's verdict is put off for the host's freezes, in stall limits.
+const MAX_FREEZE_CREDIT_LIMITS: u32 = 4;
 
 /// Judges the stream while the control loop waits: silent past `timeout` after the newest
 /// package (or the cycle's inputs, whichever is later) with nothing waiting unread is a
-/// stall, latched, and the arm is stopped at once.
+/// stall, latched, and the arm is stopped at once. With `freezes` (a controller on this host),
+/// the time a CPU of the host was frozen during the silence is added to it first (at most
+/// [`MAX_FREEZE_CREDIT_LIMITS`] limits): the controller could not run then either.
 pub(crate) struct StallWatch {
     pub(crate) shared: Arc<Shared>,
     pub(crate) writer: Option<Arc<Mutex<Writer>>>,
@@ -23,6 +28,8 @@ pub(crate) struct StallWatch {
     pub(crate) probe: TcpStream,
     pub(crate) timeout: Duration,
     pub(crate) rt_priority: Option<u8>,
+    /// The host's freezes, for a controller on this host.
+    pub(crate) freezes: Option<FreezeWatch>,
 }
 
 impl StallWatch {
@@ -31,6 +38,10 @@ impl StallWatch {
         let mut s = self.shared.lock();
         // The cycle (its inputs' send time) whose lateness was already counted.
         let mut counted: Option<Instant> = None;
+        // The time given back for the host's freezes, and the silence it was given for.
+        let mut credit = Duration::ZERO;
+        let mut credited: Option<(Instant, Instant)> = None;
+        s.freeze_watched = self.freezes.is_some();
         loop {
             if self.shared.shutdown.load(Ordering::Acquire) || s.fault.is_some() {
                 return;
@@ -39,12 +50,17 @@ impl StallWatch {
                 s = self.wait(s, IDLE_WAKE);
                 continue;
             };
-            let deadline = s.last_rx.max(sent_at) + self.timeout;
+            if credited != Some((s.last_rx, sent_at)) {
+                credited = Some((s.last_rx, sent_at));
+                credit = Duration::ZERO;
+            }
+            let deadline = s.last_rx.max(sent_at) + self.timeout + credit;
             let now = Instant::now();
             if now < deadline {
                 s = self.wait(s, deadline - now);
                 continue;
             }
+            s.max_watch_late = s.max_watch_late.max(now - deadline);
             if undelivered(s.busy, &self.probe) {
                 // A package arrived that the reader has not handed over: the backend's own
                 // delay, waited out (the reader notifies when it has).
@@ -54,6 +70,19 @@ impl StallWatch {
                 }
                 s = self.wait(s, self.timeout);
                 continue;
+            }
+            if let Some(freezes) = &self.freezes {
+                let frozen = freezes
+                    .frozen_between(s.last_rx, now)
+                    .min(self.timeout * MAX_FREEZE_CREDIT_LIMITS);
+                if frozen > credit {
+                    if credit.is_zero() {
+                        s.freeze_credits += 1;
+                    }
+                    credit = frozen;
+                    s.max_freeze_credit = s.max_freeze_credit.max(credit);
+                    continue;
+                }
             }
             let silence_s = now.duration_since(s.last_rx).as_secs_f64();
             s.fault.get_or_insert(RtdeError::Stalled {

@@ -15,6 +15,7 @@ use super::model::Model;
 use super::options::{Pacing, VcOptions};
 use super::runner::{self, Refused, Stepped};
 use super::session::SessionShared;
+use super::timing::{CycleInstants, Timing};
 use crate::client::state::{SAFETY_MODE_NORMAL, SAFETY_MODE_PROTECTIVE_STOP};
 use crate::{ControllerVersion, MessageLevel, Package, RtdeError, TextMessage};
 
@@ -62,6 +63,8 @@ pub(crate) struct Shared<A> {
     pub(crate) sessions: Mutex<Vec<Arc<SessionShared>>>,
     pub(crate) faults: Arc<FaultCell>,
     pub(crate) stats: Mutex<VcStats>,
+    /// Real-time cycles and package writes later than half a period.
+    pub(crate) timing: Arc<Timing>,
     /// The newest complete program from the script port, not yet picked up.
     pub(crate) script: Mutex<PendingScript>,
     pub(crate) options: VcOptions,
@@ -90,6 +93,7 @@ impl<A: Arm + ForceTorqueSensor> Shared<A> {
             sessions: Mutex::new(Vec::new()),
             faults: Arc::new(FaultCell::default()),
             stats: Mutex::new(VcStats::default()),
+            timing: Arc::new(Timing::new(Duration::from_secs_f64(period_s / 2.0))),
             script: Mutex::new(PendingScript::default()),
             options,
             period_s,
@@ -302,12 +306,14 @@ impl<A: Arm + ForceTorqueSensor> Shared<A> {
         let lock_step = self.options.pacing == Pacing::LockStep;
         let mut next_tick = Instant::now() + period;
         while !self.killed() {
+            let between_started = Instant::now();
             let program_running = {
                 let mut core = lock(&self.core);
                 self.apply_faults(&mut core);
                 self.pick_up_program(&mut core);
                 core.model.program.is_some()
             };
+            let between_done = Instant::now();
             if lock_step && program_running {
                 // The clients' cycle packages drive the cycles; only the watchdog runs here.
                 self.check_watchdog(&mut lock(&self.core));
@@ -319,12 +325,30 @@ impl<A: Arm + ForceTorqueSensor> Shared<A> {
             if now < next_tick {
                 std::thread::sleep(next_tick - now);
             }
+            let woke = Instant::now();
             let clients = !lock(&self.sessions).is_empty();
             if clients || program_running {
                 let mut core = lock(&self.core);
+                let locked = Instant::now();
                 self.check_watchdog(&mut core);
                 // Without a running program the lock-step world stands still.
                 self.cycle(&mut core, !lock_step, Publish::Decimated);
+                let done = Instant::now();
+                let step_s = if lock_step {
+                    0.0
+                } else {
+                    core.model.execution_time_s
+                };
+                let cycle = core.cycles;
+                drop(core);
+                let instants = CycleInstants {
+                    tick: next_tick,
+                    between: (between_started, between_done),
+                    woke,
+                    locked,
+                    done,
+                };
+                self.timing.cycle(&instants, cycle, step_s);
             }
             next_tick += period;
             let now = Instant::now();

@@ -16,6 +16,7 @@ pub(crate) mod runner;
 pub mod script;
 mod script_host;
 mod session;
+pub(crate) mod timing;
 
 use std::net::{SocketAddr, TcpListener, ToSocketAddrs};
 use std::sync::Arc;
@@ -27,6 +28,7 @@ use pintwin_core::{Arm, ForceTorqueSensor};
 use self::core::{Shared, lock};
 use self::faults::FaultInjector;
 use self::options::VcOptions;
+use self::timing::Lateness;
 use crate::RtdeError;
 
 /// How often the RTDE acceptor rechecks shutdown.
@@ -57,6 +59,15 @@ pub struct VcStats {
     pub skipped_packages: u64,
     /// The cycle thread got the real-time priority it asked for.
     pub cycle_realtime: bool,
+    /// Data packages and replies written to their socket more than half a period after they
+    /// were queued.
+    pub late_writes: u64,
+    /// The latest a real-time cycle queued its packages after its tick, when that was more
+    /// than half a period (microseconds; 0: never).
+    pub worst_late_cycle_us: u64,
+    /// The latest a package reached its socket after it was queued, when that was more than
+    /// half a period (microseconds; 0: never).
+    pub worst_late_write_us: u64,
 }
 
 /// A bound, not yet running, virtual controller.
@@ -275,9 +286,27 @@ impl<A> VcHandle<A> {
         self.faults.clone()
     }
 
+    /// The controller's cycle period (s): the wrapped arm's.
+    pub fn period_s(&self) -> f64 {
+        self.shared.period_s
+    }
+
     /// Counters so far.
     pub fn stats(&self) -> VcStats {
-        *lock(&self.shared.stats)
+        let mut stats = *lock(&self.shared.stats);
+        let (late_writes, worst_cycle_s, worst_write_s) = self.shared.timing.summary();
+        let us = |s: f64| (s * 1e6).round() as u64;
+        stats.late_writes = late_writes;
+        stats.worst_late_cycle_us = us(worst_cycle_s);
+        stats.worst_late_write_us = us(worst_write_s);
+        stats
+    }
+
+    /// The controller's lateness reports since the last call, oldest first (real-time cycles
+    /// that queued their packages, and packages that reached their socket, more than half a
+    /// period late), and how many older ones were dropped unread (at most 256 are kept).
+    pub fn drain_lateness(&self) -> (Vec<Lateness>, u64) {
+        self.shared.timing.drain()
     }
 
     /// RTDE sessions open now (at most 16).

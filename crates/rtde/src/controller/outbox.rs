@@ -8,8 +8,9 @@ use std::io::Write;
 use std::net::{Shutdown, TcpStream};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::thread::JoinHandle;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
+use super::timing::Timing;
 use crate::RtdeError;
 
 /// Most replies and messages queued for one client; a client this far behind is dropped.
@@ -19,8 +20,12 @@ pub(crate) const MAX_QUEUED: usize = 64;
 pub(crate) const MAX_DATA_PER_RECIPE: usize = 8;
 
 enum Item {
-    Frame(Vec<u8>),
-    Data { recipe_id: u8, frame: Vec<u8> },
+    Frame(Vec<u8>, Instant),
+    Data {
+        recipe_id: u8,
+        frame: Vec<u8>,
+        queued: Instant,
+    },
 }
 
 #[derive(Default)]
@@ -50,7 +55,7 @@ impl Outbox {
         }
         if s.queue
             .iter()
-            .filter(|i| matches!(i, Item::Frame(_)))
+            .filter(|i| matches!(i, Item::Frame(..)))
             .count()
             >= MAX_QUEUED
         {
@@ -59,7 +64,7 @@ impl Outbox {
             self.ready.notify_all();
             return false;
         }
-        s.queue.push_back(Item::Frame(frame));
+        s.queue.push_back(Item::Frame(frame, Instant::now()));
         self.ready.notify_all();
         true
     }
@@ -78,7 +83,11 @@ impl Outbox {
             s.queue.remove(oldest);
             s.skipped += 1;
         }
-        s.queue.push_back(Item::Data { recipe_id, frame });
+        s.queue.push_back(Item::Data {
+            recipe_id,
+            frame,
+            queued: Instant::now(),
+        });
         self.ready.notify_all();
     }
 
@@ -99,7 +108,7 @@ impl Outbox {
             .queue
             .iter()
             .map(|i| match i {
-                Item::Frame(f) | Item::Data { frame: f, .. } => f.len(),
+                Item::Frame(f, _) | Item::Data { frame: f, .. } => f.len(),
             })
             .sum()
     }
@@ -109,12 +118,16 @@ impl Outbox {
         self.lock().skipped
     }
 
-    fn next(&self) -> Option<Vec<u8>> {
+    /// The next frame to write, and when it was queued.
+    fn next(&self) -> Option<(Vec<u8>, Instant)> {
         let mut s = self.lock();
         loop {
             if let Some(item) = s.queue.pop_front() {
                 return Some(match item {
-                    Item::Frame(f) | Item::Data { frame: f, .. } => f,
+                    Item::Frame(f, queued)
+                    | Item::Data {
+                        frame: f, queued, ..
+                    } => (f, queued),
                 });
             }
             if s.closed {
@@ -125,15 +138,29 @@ impl Outbox {
     }
 }
 
+/// How session `session`'s writer is run.
+pub(crate) struct WriterSpec {
+    pub(crate) session: u64,
+    pub(crate) write_timeout: Duration,
+    pub(crate) rt_priority: Option<u8>,
+    /// Where a package written late is reported.
+    pub(crate) timing: Arc<Timing>,
+}
+
 /// Writes `outbox` to `stream` until it closes; a write blocked for `write_timeout` (a client
 /// that does not read) closes the session. The socket is shut down at the end, which also
 /// ends the session's reader.
 pub(crate) fn spawn_writer(
     mut stream: TcpStream,
     outbox: Arc<Outbox>,
-    write_timeout: Duration,
-    rt_priority: Option<u8>,
+    spec: WriterSpec,
 ) -> Result<JoinHandle<()>, RtdeError> {
+    let WriterSpec {
+        session,
+        write_timeout,
+        rt_priority,
+        timing,
+    } = spec;
     stream
         .set_write_timeout(Some(write_timeout))
         .map_err(|e| RtdeError::io("session writer", &e))?;
@@ -141,11 +168,13 @@ pub(crate) fn spawn_writer(
         .name("vc-writer".to_owned())
         .spawn(move || {
             crate::realtime::request(rt_priority, "a controller session's writer");
-            while let Some(frame) = outbox.next() {
+            while let Some((frame, queued)) = outbox.next() {
+                let taken = Instant::now();
                 if stream.write_all(&frame).is_err() {
                     outbox.close();
                     break;
                 }
+                timing.write(session, taken - queued, taken.elapsed());
             }
             let _ = stream.flush();
             let _ = stream.shutdown(Shutdown::Both);

@@ -11,7 +11,7 @@ use pintwin_core::{Arm, ForceTorqueSensor};
 use super::core::{Core, Publish, Shared, lock, text_message};
 use super::model::Model;
 use super::options::Pacing;
-use super::outbox::{Outbox, spawn_writer};
+use super::outbox::{Outbox, WriterSpec, spawn_writer};
 use crate::client::handshake::max_frequency_hz;
 use crate::codec::frame::ReadOutcome;
 use crate::codec::package::{PROTOCOL_V1, PROTOCOL_V2};
@@ -125,16 +125,18 @@ pub(crate) fn serve<A: Arm + ForceTorqueSensor>(shared: &Shared<A>, stream: TcpS
     let Ok(writer_stream) = stream.try_clone() else {
         return;
     };
-    let Ok(writer) = spawn_writer(
-        writer_stream,
-        Arc::clone(&outbox),
-        shared.options.write_timeout,
-        shared.options.rt_priority,
-    ) else {
+    let id = shared.next_session.fetch_add(1, Ordering::Relaxed);
+    let spec = WriterSpec {
+        session: id,
+        write_timeout: shared.options.write_timeout,
+        rt_priority: shared.options.rt_priority,
+        timing: Arc::clone(&shared.timing),
+    };
+    let Ok(writer) = spawn_writer(writer_stream, Arc::clone(&outbox), spec) else {
         return;
     };
     let session = Arc::new(SessionShared {
-        id: shared.next_session.fetch_add(1, Ordering::Relaxed),
+        id,
         outbox,
         state: Mutex::new(SessionState {
             protocol: PROTOCOL_V2,

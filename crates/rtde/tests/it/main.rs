@@ -12,6 +12,7 @@ mod codec;
 mod faults;
 mod fuzz;
 mod fuzz_clients;
+mod lateness;
 mod realtime;
 mod sessions;
 mod socket_fuzz;

@@ -41,10 +41,6 @@ def test_receive_and_io_beside_a_pintwin_run(serve_rtde, pintwin_bin, root, tmp_
                 serve_rtde,
                 "--json",
                 str(report),
-                # The CI host is shared and the server runs at normal priority: this test is
-                # about sessions coexisting, not about the stall limit (measured apart).
-                "--stall-periods",
-                "25",
             ],
             stdout=subprocess.DEVNULL,
             stderr=subprocess.PIPE,

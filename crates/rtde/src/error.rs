@@ -219,7 +219,8 @@ pub enum RtdeError {
     },
     /// The control program is not running (stopped, paused or replaced).
     #[error(
-        "control program not running: runtime_state {runtime_state}, token {token} (expected {expected_token})"
+        "control program not running: runtime_state {runtime_state}, token {token} (expected {expected_token}){}",
+        said.as_deref().map(|m| format!("; the controller said: \"{m}\"")).unwrap_or_default()
     )]
     ProgramStopped {
         /// The reported runtime state.
@@ -228,6 +229,9 @@ pub enum RtdeError {
         token: i32,
         /// The token of the program this backend sent.
         expected_token: i32,
+        /// The controller's newest error or warning message since the package before (why,
+        /// in its words: a watchdog, a runtime error).
+        said: Option<String>,
     },
     /// The backend is faulted; motion is refused until an explicit reconnect.
     #[error("backend faulted, reconnect required: {cause}")]

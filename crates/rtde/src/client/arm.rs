@@ -226,6 +226,7 @@ impl UrRtdeArm {
             token: live.then_some(token),
             faulting: None,
             rt_priority: options.rt_priority,
+            warned: None,
         };
         let watch = StallWatch {
             shared: Arc::clone(&shared),

@@ -74,7 +74,7 @@ pub struct RtdeOptions {
     /// For a controller on this host (loopback, or this host's own address) and with
     /// `rt_priority` granted: watch this host's CPUs with a pinned `SCHED_FIFO` 99 ticker
     /// each, and add the time a CPU was frozen during a silence to the stall limit (at most
-    /// 4 limits), since the controller could not run then either. Default `true`. A
+    /// 8 limits), since the controller could not run then either. Default `true`. A
     /// controller on another machine is judged by the limit alone.
     pub credit_host_freezes: bool,
 }

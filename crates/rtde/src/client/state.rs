@@ -139,6 +139,7 @@ impl ControllerState {
                 runtime_state: self.runtime_state,
                 token: self.program_token,
                 expected_token: token,
+                said: None,
             });
         }
         None

@@ -12,7 +12,7 @@ use pintwin_core::ArmCommand;
 use super::state::ControllerState;
 use crate::codec::frame::ReadOutcome;
 use crate::program::Mode;
-use crate::{Direction, FrameReader, Package, Recipe, RtdeError, TextMessage, Value};
+use crate::{Direction, FrameReader, MessageLevel, Package, Recipe, RtdeError, TextMessage, Value};
 
 /// How often the reader wakes to check for shutdown.
 const READER_POLL: Duration = Duration::from_millis(20);
@@ -233,6 +233,8 @@ pub(crate) struct Reader {
     pub(crate) faulting: Option<(ControllerState, u64)>,
     /// The real-time priority to ask for (none: normal priority).
     pub(crate) rt_priority: Option<u8>,
+    /// The newest error or warning message since the last data package.
+    pub(crate) warned: Option<String>,
 }
 
 fn is_idle(e: &std::io::Error) -> bool {
@@ -314,13 +316,23 @@ impl Reader {
                     };
                     count += 1;
                     newest = Some(state);
-                    if let Some(fault) = fault {
+                    if let Some(mut fault) = fault {
+                        if let RtdeError::ProgramStopped { said, .. } = &mut fault {
+                            *said = self.warned.take();
+                        }
                         // Published together with the fault (see `fault`), never before it.
                         self.faulting = newest.take().map(|s| (s, count));
                         return Err(fault);
                     }
+                    self.warned = None;
                 }
                 Package::TextMessage(m) => {
+                    if matches!(
+                        m.level,
+                        MessageLevel::Exception | MessageLevel::Error | MessageLevel::Warning
+                    ) {
+                        self.warned = Some(m.message.clone());
+                    }
                     let mut s = self.shared.lock();
                     if s.messages.len() >= MAX_MESSAGES {
                         s.messages.remove(0);

@@ -13,8 +13,9 @@ use crate::RtdeError;
 
 /// How often an idle watch rechecks shutdown.
 const IDLE_WAKE: Duration = Duration::from_millis(20);
-/// The most a silence's verdict is put off for the host's freezes, in stall limits.
-const MAX_FREEZE_CREDIT_LIMITS: u32 = 4;
+/// The most a silence's verdict is put off for the host's freezes, in stall limits: the verdict
+/// still comes before the control loop's own backstop of 10 limits.
+const MAX_FREEZE_CREDIT_LIMITS: u32 = 8;
 
 /// Judges the stream while the control loop waits: silent past `timeout` after the newest
 /// package (or the cycle's inputs, whichever is later) with nothing waiting unread is a

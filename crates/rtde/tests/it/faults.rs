@@ -226,6 +226,7 @@ fn a_stopped_program_stops_the_backend() {
         ur.fault(),
         Some(RtdeError::ProgramStopped {
             runtime_state: 1,
+            said: None,
             ..
         })
     ));
@@ -274,6 +275,12 @@ fn the_watchdog_stops_the_arm_when_the_backend_goes_silent() {
     assert_eq!(vc.stats().watchdog_trips, 1);
     let err = ur.wait_next_cycle().unwrap_err();
     assert!(matches!(err, ArmError::Stopped { .. }), "{err}");
+    // The fault says why, in the controller's words.
+    let fault = ur.fault().unwrap().to_string();
+    assert!(
+        fault.contains("; the controller said: \"watchdog: input_int_register_"),
+        "{fault}"
+    );
 }
 
 fn connect_err(vc: &VcHandle<MemoryArm>) -> RtdeError {

@@ -4,6 +4,7 @@ mod arm_runner;
 mod checkpoint;
 mod config;
 mod error;
+mod evaluation;
 pub mod external;
 mod monitor;
 mod observe;
@@ -18,6 +19,7 @@ pub use arm_runner::{ArmFactory, ArmRunner, rollout_setup, run_rollout_episode};
 pub use checkpoint::{CHECKPOINT_VERSION, Checkpoint, IterationRecord, RolloutRow, write_atomic};
 pub use config::{Phase, TrainConfig, earlier_phase, missing_previous_params};
 pub use error::SlmError;
+pub use evaluation::{EVALUATION_SEED, EvalStats, Evaluation};
 pub use monitor::{
     DEFAULT_MAX_FAILED_RECORDED, Episode, Monitor, ProgressFn, RecordRollouts, Trace,
     failed_left_out, rollout_failed,
@@ -31,6 +33,6 @@ pub use rollout::{
 pub use serial::{AbortedRollout, RolloutStop, StopKind};
 pub use space::{Dimension, ParamSpace, full_key, project_keys};
 pub use trainer::{
-    EVALUATION_SEED, EvalStats, Evaluation, Progress, TrainOptions, TrainOutcome, first_job, train,
-    train_monitored, train_with, train_with_monitor,
+    Progress, TrainOptions, TrainOutcome, first_job, train, train_monitored, train_with,
+    train_with_monitor,
 };

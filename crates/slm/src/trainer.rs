@@ -7,17 +7,13 @@ use std::time::Instant;
 
 use pintwin_cmaes::{Bounds, Cmaes, CmaesOptions, StopCriteria, StopReason};
 use pintwin_episode::{Params, derive_seed};
-use serde::{Deserialize, Serialize};
 
-use crate::monitor::{keep_evaluation, keep_training, run_batch};
+use crate::evaluation::{EVALUATION_SEED, Evaluation, evaluate};
+use crate::monitor::{keep_training, run_batch};
 use crate::{
     ArmFactory, ArmRunner, Checkpoint, IterationRecord, Monitor, Phase, PimRunner, ProgressFn,
-    RecordRollouts, RolloutJob, RolloutMetrics, RolloutRow, RolloutRunner, SlmError, TrainConfig,
+    RecordRollouts, RolloutJob, RolloutRow, RolloutRunner, SlmError, TrainConfig,
 };
-
-/// Seed of the held-out evaluation worlds and tasks: the same for every run, so results of
-/// runs with different seeds are compared on the same worlds.
-pub const EVALUATION_SEED: u64 = 0x5EED_E7A1;
 
 /// How a run is carried out (nothing here changes its results).
 #[derive(Debug, Clone, PartialEq)]
@@ -47,108 +43,6 @@ pub struct Progress {
     pub failures: Vec<String>,
     /// Whether this iteration was replayed from the checkpoint.
     pub replayed: bool,
-}
-
-/// Summary statistics of one parameter set over the evaluation rollouts.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct EvalStats {
-    /// Mean reward.
-    pub mean_reward: f64,
-    /// Standard deviation of the reward.
-    pub sd_reward: f64,
-    /// Fraction of successful rollouts.
-    pub success_rate: f64,
-    /// Mean t_insert (s).
-    pub mean_t_insert_s: f64,
-    /// Mean attempts (PIM: trials).
-    pub mean_attempts: f64,
-    /// Mean collisions.
-    pub mean_collisions: f64,
-    /// Mean peak force (N).
-    pub mean_peak_force_n: f64,
-    /// Mean modelled PIM compute t_comp (s).
-    pub mean_t_comp_s: f64,
-    /// Mean measured wall time per rollout (s).
-    pub mean_wall_s: f64,
-}
-
-impl EvalStats {
-    /// Statistics of `m`.
-    pub fn of(m: &[RolloutMetrics]) -> Self {
-        let n = m.len().max(1) as f64;
-        let mean = |f: &dyn Fn(&RolloutMetrics) -> f64| m.iter().map(f).sum::<f64>() / n;
-        let mean_reward = mean(&|r| r.reward);
-        let var = m
-            .iter()
-            .map(|r| (r.reward - mean_reward).powi(2))
-            .sum::<f64>()
-            / (n - 1.0).max(1.0);
-        Self {
-            mean_reward,
-            sd_reward: var.sqrt(),
-            success_rate: mean(&|r| f64::from(u8::from(r.success))),
-            mean_t_insert_s: mean(&|r| r.t_insert_s),
-            mean_attempts: mean(&|r| f64::from(r.attempts)),
-            mean_collisions: mean(&|r| f64::from(r.collisions)),
-            mean_peak_force_n: mean(&|r| r.peak_force_n),
-            mean_t_comp_s: mean(&|r| r.t_comp_s),
-            mean_wall_s: mean(&|r| r.wall_s),
-        }
-    }
-}
-
-/// The start parameters and the learned ones on the same held-out rollouts.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Evaluation {
-    /// Rollouts per parameter set.
-    pub rollouts: usize,
-    /// The parameters the run started from.
-    pub start: EvalStats,
-    /// The learned parameters.
-    pub learned: EvalStats,
-    /// Mean over the held-out rollouts of the learned reward minus the start reward on the
-    /// same world (positive: learning helped).
-    pub gain: f64,
-    /// Standard error of `gain` (the paired differences' sd over `sqrt(rollouts)`; 0 for
-    /// fewer than two rollouts).
-    pub gain_se: f64,
-}
-
-impl Evaluation {
-    /// Whether the paired held-out comparison shows the learned parameters no worse than the
-    /// start: at least two held-out rollouts (else there is no standard error to tell with),
-    /// and the gain's one-sided lower bound, `gain - 2 gain_se`, at or above zero. A learned
-    /// set that is worse, or whose advantage the held-out worlds cannot tell from noise, does
-    /// not pass.
-    pub fn learned_is_no_worse(&self) -> bool {
-        self.rollouts >= 2 && self.gain - 2.0 * self.gain_se >= 0.0
-    }
-
-    /// The run's choice with why, in one sentence (report and command line).
-    pub fn verdict(&self) -> String {
-        let figures = format!(
-            "learned minus start on {} held-out rollouts {:+.3} (standard error {:.3}, lower \
-             bound gain - 2 se = {:+.3})",
-            self.rollouts,
-            self.gain,
-            self.gain_se,
-            self.gain - 2.0 * self.gain_se
-        );
-        if self.learned_is_no_worse() {
-            format!("the learned parameters are returned: {figures}, no worse than the start")
-        } else if self.rollouts < 2 {
-            format!(
-                "the start parameters are kept: {} held-out rollouts cannot tell the learned \
-                 ones no worse (at least 2 are needed)",
-                self.rollouts
-            )
-        } else {
-            format!(
-                "the start parameters are kept: {figures} does not show the learned ones no \
-                 worse than the start"
-            )
-        }
-    }
 }
 
 /// The result of a run.
@@ -455,98 +349,6 @@ fn training_jobs(config: &TrainConfig, it: usize, values: &[Vec<f64>]) -> Vec<Ro
         }
     }
     jobs
-}
-
-/// The held-out evaluation of `sets` (start, learned) on the same worlds; with a monitor that
-/// wants progress, in about 20 steps of whole rollouts (the same rollouts either way).
-fn evaluate<E: RolloutRunner>(
-    config: &TrainConfig,
-    eval: &E,
-    pool: &rayon::ThreadPool,
-    sets: [&Params; 2],
-    monitor: &mut dyn Monitor,
-    (checkpoint, cp_path): (&mut Checkpoint, &std::path::Path),
-) -> Result<Evaluation, SlmError> {
-    let k = config.eval_rollouts;
-    let jobs: Vec<RolloutJob> = sets
-        .iter()
-        .enumerate()
-        .flat_map(|(c, p)| {
-            (0..k).map(move |i| RolloutJob {
-                iteration: usize::MAX,
-                candidate: c,
-                episode: i,
-                params: **p,
-                world_seed: derive_seed(EVALUATION_SEED, &[10, i as u64]),
-                agent_seed: derive_seed(EVALUATION_SEED, &[11, i as u64]),
-                task_index: i,
-            })
-        })
-        .collect();
-    let record = monitor.record_rollouts();
-    let step = if monitor.wants_evaluation_progress() {
-        jobs.len().div_ceil(20).max(pool.current_num_threads())
-    } else {
-        jobs.len()
-    };
-    monitor.evaluation_started(jobs.len());
-    let (mut metrics, mut traces) = (Vec::with_capacity(jobs.len()), Vec::new());
-    if eval.sequential() {
-        // One at a time on one arm, checkpointed after each (resumed where it stopped).
-        let total = jobs.len();
-        let (m, t) = crate::serial::run_serial(
-            eval,
-            &jobs,
-            &|j| config.space.values_of(sets[j.candidate]),
-            record != RecordRollouts::None,
-            checkpoint,
-            cp_path,
-            &mut |done, _, _| monitor.evaluation_progress(done, total),
-        )?;
-        metrics = m;
-        traces = t;
-    } else {
-        for chunk in jobs.chunks(step.max(1)) {
-            let (m, t) = run_batch(eval, chunk, pool, record != RecordRollouts::None)?;
-            metrics.extend(m);
-            traces.extend(t);
-            monitor.evaluation_progress(metrics.len(), jobs.len());
-        }
-    }
-    let (a, b) = metrics.split_at(k);
-    let d: Vec<f64> = a.iter().zip(b).map(|(s, l)| l.reward - s.reward).collect();
-    let n = d.len() as f64;
-    let gain = if d.is_empty() {
-        0.0
-    } else {
-        d.iter().sum::<f64>() / n
-    };
-    let gain_se = if d.len() < 2 {
-        0.0
-    } else {
-        (d.iter().map(|x| (x - gain).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt()
-    };
-    let evaluation = Evaluation {
-        rollouts: k,
-        start: EvalStats::of(a),
-        learned: EvalStats::of(b),
-        gain,
-        gain_se,
-    };
-    let rows: Vec<RolloutRow> = jobs
-        .iter()
-        .zip(metrics)
-        .map(|(j, m)| RolloutRow {
-            iteration: j.iteration,
-            candidate: j.candidate,
-            episode: j.episode,
-            values: config.space.values_of(sets[j.candidate]),
-            metrics: m,
-        })
-        .collect();
-    let episodes = keep_evaluation(record, &rows, traces);
-    monitor.evaluation(&evaluation, &rows, episodes);
-    Ok(evaluation)
 }
 
 fn summary(config: &TrainConfig, it: usize, rec: &IterationRecord, replayed: bool) -> Progress {

@@ -267,6 +267,71 @@ fn a_killed_controller_mid_rollout_aborts_it_and_resume_gives_the_uninterrupted_
 }
 
 #[test]
+fn ctrl_c_twice_stops_the_arm_at_once_and_resume_gives_the_uninterrupted_result() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("robot");
+    let server = serve("nominal.toml", &[]);
+    let mut args = vec![
+        "train".to_owned(),
+        occt_sia().to_str().unwrap().to_owned(),
+        "--out".to_owned(),
+        out.to_str().unwrap().to_owned(),
+    ];
+    args.extend(short(&["--backend", "rtde"]));
+    args.extend(server.args.iter().cloned());
+    let mut child = Command::new(env!("CARGO_BIN_EXE_pintwin"))
+        .args(&args)
+        .current_dir(root())
+        .stdin(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut err = BufReader::new(child.stderr.take().unwrap());
+    let mut seen = String::new();
+    loop {
+        let mut line = String::new();
+        assert!(err.read_line(&mut line).unwrap() > 0, "ended early: {seen}");
+        seen.push_str(&line);
+        if line.contains("rollout 1/2") {
+            break;
+        }
+    }
+    let interrupt = || {
+        let status = Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(status.success());
+    };
+    interrupt();
+    // The first is announced before the second is sent.
+    loop {
+        let mut line = String::new();
+        assert!(err.read_line(&mut line).unwrap() > 0, "ended early: {seen}");
+        seen.push_str(&line);
+        if line.contains("Ctrl-C: finishing the running rollout") {
+            break;
+        }
+    }
+    interrupt();
+    let mut rest = String::new();
+    std::io::Read::read_to_string(&mut err, &mut rest).unwrap();
+    let code = child.wait().unwrap().code();
+    assert_eq!(code, Some(1), "{seen}{rest}");
+    assert!(
+        rest.contains("Ctrl-C again: stopping the arm now")
+            && rest.contains("Ctrl-C twice: the arm was stopped at once"),
+        "{seen}{rest}"
+    );
+    // The checkpoint is whole, and the run goes on from it to the uninterrupted result.
+    assert!(out.join("checkpoint.json").is_file(), "{seen}{rest}");
+    let mut args = short(&["--backend", "rtde", "--resume"]);
+    args.extend(server.args.iter().cloned());
+    ok(&train(&occt_sia(), &out, &args));
+    assert_same_results(twin_occt_sia(), &out);
+}
+
+#[test]
 fn ctrl_c_stops_at_a_rollout_boundary_and_resume_gives_the_uninterrupted_result() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("robot");

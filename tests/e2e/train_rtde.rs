@@ -266,57 +266,90 @@ fn a_killed_controller_mid_rollout_aborts_it_and_resume_gives_the_uninterrupted_
     fault_then_resume("kill@5:50", "connection");
 }
 
-#[test]
-fn ctrl_c_twice_stops_the_arm_at_once_and_resume_gives_the_uninterrupted_result() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("robot");
-    let server = serve("nominal.toml", &[]);
+/// A `pintwin train` run in the background, its stderr read line by line.
+struct Training {
+    child: std::process::Child,
+    err: BufReader<std::process::ChildStderr>,
+    /// Everything read so far.
+    seen: String,
+}
+
+impl Training {
+    /// Starts `pintwin ARGS` from the project's root with stderr piped.
+    fn start(args: &[String]) -> Self {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_pintwin"))
+            .args(args)
+            .current_dir(root())
+            .stdin(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let err = BufReader::new(child.stderr.take().unwrap());
+        Self {
+            child,
+            err,
+            seen: String::new(),
+        }
+    }
+
+    /// Reads stderr up to the first line containing `marker`.
+    fn read_until(&mut self, marker: &str) {
+        loop {
+            let mut line = String::new();
+            let n = self.err.read_line(&mut line).unwrap();
+            assert!(n > 0, "ended before {marker:?}: {}", self.seen);
+            self.seen.push_str(&line);
+            if line.contains(marker) {
+                return;
+            }
+        }
+    }
+
+    /// Sends SIGINT, as Ctrl-C does.
+    fn interrupt(&self) {
+        let status = Command::new("kill")
+            .args(["-INT", &self.child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(status.success());
+    }
+
+    /// Waits for the end: the exit code and the rest of stderr.
+    fn finish(mut self) -> (Option<i32>, String, String) {
+        let mut rest = String::new();
+        std::io::Read::read_to_string(&mut self.err, &mut rest).unwrap();
+        let code = self.child.wait().unwrap().code();
+        (code, self.seen, rest)
+    }
+}
+
+/// `pintwin train` of the OCCT/SIA phase over RTDE against `server`, writing to `out`, with
+/// `extra` arguments.
+fn robot_training_args(out: &Path, server: &Server, extra: &[&str]) -> Vec<String> {
     let mut args = vec![
         "train".to_owned(),
         occt_sia().to_str().unwrap().to_owned(),
         "--out".to_owned(),
         out.to_str().unwrap().to_owned(),
     ];
+    args.extend(extra.iter().map(|a| (*a).to_owned()));
     args.extend(short(&["--backend", "rtde"]));
     args.extend(server.args.iter().cloned());
-    let mut child = Command::new(env!("CARGO_BIN_EXE_pintwin"))
-        .args(&args)
-        .current_dir(root())
-        .stdin(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut err = BufReader::new(child.stderr.take().unwrap());
-    let mut seen = String::new();
-    loop {
-        let mut line = String::new();
-        assert!(err.read_line(&mut line).unwrap() > 0, "ended early: {seen}");
-        seen.push_str(&line);
-        if line.contains("rollout 1/2") {
-            break;
-        }
-    }
-    let interrupt = || {
-        let status = Command::new("kill")
-            .args(["-INT", &child.id().to_string()])
-            .status()
-            .unwrap();
-        assert!(status.success());
-    };
-    interrupt();
+    args
+}
+
+#[test]
+fn ctrl_c_twice_stops_the_arm_at_once_and_resume_gives_the_uninterrupted_result() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("robot");
+    let server = serve("nominal.toml", &[]);
+    let mut run = Training::start(&robot_training_args(&out, &server, &[]));
+    run.read_until("rollout 1/2");
+    run.interrupt();
     // The first is announced before the second is sent.
-    loop {
-        let mut line = String::new();
-        assert!(err.read_line(&mut line).unwrap() > 0, "ended early: {seen}");
-        seen.push_str(&line);
-        if line.contains("Ctrl-C: finishing the running rollout") {
-            break;
-        }
-    }
-    interrupt();
-    let mut rest = String::new();
-    std::io::Read::read_to_string(&mut err, &mut rest).unwrap();
-    let code = child.wait().unwrap().code();
+    run.read_until("Ctrl-C: finishing the running rollout");
+    run.interrupt();
+    let (code, seen, rest) = run.finish();
     assert_eq!(code, Some(1), "{seen}{rest}");
     assert!(
         rest.contains("Ctrl-C again: stopping the arm now")
@@ -337,42 +370,12 @@ fn ctrl_c_stops_at_a_rollout_boundary_and_resume_gives_the_uninterrupted_result(
     let out = dir.path().join("robot");
     let path = dir.path().join("tool-path.csv");
     let server = serve("nominal.toml", &[]);
-    let mut args = vec![
-        "train".to_owned(),
-        occt_sia().to_str().unwrap().to_owned(),
-        "--out".to_owned(),
-        out.to_str().unwrap().to_owned(),
-        "--tool-path".to_owned(),
-        path.to_str().unwrap().to_owned(),
-    ];
-    args.extend(short(&["--backend", "rtde"]));
-    args.extend(server.args.iter().cloned());
-    let mut child = Command::new(env!("CARGO_BIN_EXE_pintwin"))
-        .args(&args)
-        .current_dir(root())
-        .stdin(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut err = BufReader::new(child.stderr.take().unwrap());
-    let mut seen = String::new();
+    let tool_path = ["--tool-path", path.to_str().unwrap()];
+    let mut run = Training::start(&robot_training_args(&out, &server, &tool_path));
     // After the first rollout finished, the second is under way (or its world loading).
-    loop {
-        let mut line = String::new();
-        assert!(err.read_line(&mut line).unwrap() > 0, "ended early: {seen}");
-        seen.push_str(&line);
-        if line.contains("rollout 1/2") {
-            break;
-        }
-    }
-    let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let mut rest = String::new();
-    std::io::Read::read_to_string(&mut err, &mut rest).unwrap();
-    let code = child.wait().unwrap().code();
+    run.read_until("rollout 1/2");
+    run.interrupt();
+    let (code, seen, rest) = run.finish();
     assert_eq!(code, Some(1), "{seen}{rest}");
     assert!(rest.contains("Ctrl-C"), "{rest}");
     assert!(

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::{RolloutMetrics, SlmError};
+use crate::{RolloutJob, RolloutMetrics, SlmError};
 
 /// Format version of checkpoint files.
 pub const CHECKPOINT_VERSION: u32 = 2;
@@ -25,6 +25,19 @@ pub struct RolloutRow {
     pub values: Vec<f64>,
     /// What it measured.
     pub metrics: RolloutMetrics,
+}
+
+impl RolloutRow {
+    /// The row of `job`, run with `values`, that measured `metrics`.
+    pub fn of(job: &RolloutJob, values: Vec<f64>, metrics: RolloutMetrics) -> Self {
+        Self {
+            iteration: job.iteration,
+            candidate: job.candidate,
+            episode: job.episode,
+            values,
+            metrics,
+        }
+    }
 }
 
 /// One finished iteration.

@@ -195,13 +195,7 @@ pub(crate) fn evaluate<E: RolloutRunner>(
     let rows: Vec<RolloutRow> = jobs
         .iter()
         .zip(metrics)
-        .map(|(j, m)| RolloutRow {
-            iteration: j.iteration,
-            candidate: j.candidate,
-            episode: j.episode,
-            values: config.space.values_of(sets[j.candidate]),
-            metrics: m,
-        })
+        .map(|(j, m)| RolloutRow::of(j, config.space.values_of(sets[j.candidate]), m))
         .collect();
     let episodes = keep_evaluation(record, &rows, traces);
     monitor.evaluation(&evaluation, &rows, episodes);

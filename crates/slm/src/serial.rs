@@ -86,13 +86,9 @@ pub(crate) fn run_serial<R: RolloutRunner + ?Sized>(
         };
         match result {
             Ok(m) => {
-                checkpoint.partial.push(RolloutRow {
-                    iteration: job.iteration,
-                    candidate: job.candidate,
-                    episode: job.episode,
-                    values: values(job),
-                    metrics: m.clone(),
-                });
+                checkpoint
+                    .partial
+                    .push(RolloutRow::of(job, values(job), m.clone()));
                 checkpoint.save(cp_path)?;
                 metrics.push(m);
                 done(metrics.len(), job, &metrics[metrics.len() - 1]);

@@ -223,13 +223,7 @@ pub fn train_with_monitor<R: RolloutRunner, E: RolloutRunner>(
         let rollouts: Vec<RolloutRow> = jobs
             .iter()
             .zip(metrics)
-            .map(|(j, m)| RolloutRow {
-                iteration: j.iteration,
-                candidate: j.candidate,
-                episode: j.episode,
-                values: values[j.candidate].clone(),
-                metrics: m,
-            })
+            .map(|(j, m)| RolloutRow::of(j, values[j.candidate].clone(), m))
             .collect();
         let episodes = keep_training(record, &rollouts, best, traces);
         let rec = IterationRecord {

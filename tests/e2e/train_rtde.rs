@@ -243,10 +243,7 @@ fn fault_then_resume(fault: &str, expect: &str) {
     drop(server);
     // The operator's recovery: a controller that serves again.
     let server = serve("nominal.toml", &[]);
-    let mut args = short(&["--backend", "rtde", "--resume"]);
-    args.extend(server.args.iter().cloned());
-    ok(&train(&occt_sia(), &out, &args));
-    assert_same_results(twin_occt_sia(), &out);
+    resume_gives_the_twins_results(&out, &server);
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(
         report.contains("Aborted") && report.contains(expect),
@@ -264,6 +261,15 @@ fn a_protective_stop_mid_rollout_aborts_it_and_resume_gives_the_uninterrupted_re
 fn a_killed_controller_mid_rollout_aborts_it_and_resume_gives_the_uninterrupted_result() {
     // The fifth rollout (the held-out evaluation's first) at its 50th cycle.
     fault_then_resume("kill@5:50", "connection");
+}
+
+/// `--resume` of the OCCT/SIA training in `out` against `server` ends with the files of the
+/// same training on the twin.
+fn resume_gives_the_twins_results(out: &Path, server: &Server) {
+    let mut args = short(&["--backend", "rtde", "--resume"]);
+    args.extend(server.args.iter().cloned());
+    ok(&train(&occt_sia(), out, &args));
+    assert_same_results(twin_occt_sia(), out);
 }
 
 /// A `pintwin train` run in the background, its stderr read line by line.
@@ -358,10 +364,7 @@ fn ctrl_c_twice_stops_the_arm_at_once_and_resume_gives_the_uninterrupted_result(
     );
     // The checkpoint is whole, and the run goes on from it to the uninterrupted result.
     assert!(out.join("checkpoint.json").is_file(), "{seen}{rest}");
-    let mut args = short(&["--backend", "rtde", "--resume"]);
-    args.extend(server.args.iter().cloned());
-    ok(&train(&occt_sia(), &out, &args));
-    assert_same_results(twin_occt_sia(), &out);
+    resume_gives_the_twins_results(&out, &server);
 }
 
 #[test]
@@ -391,10 +394,7 @@ fn ctrl_c_stops_at_a_rollout_boundary_and_resume_gives_the_uninterrupted_result(
         csv.lines().last().unwrap().starts_with("transfer,"),
         "{csv}"
     );
-    let mut args = short(&["--backend", "rtde", "--resume"]);
-    args.extend(server.args.iter().cloned());
-    ok(&train(&occt_sia(), &out, &args));
-    assert_same_results(twin_occt_sia(), &out);
+    resume_gives_the_twins_results(&out, &server);
 }
 
 #[test]
@@ -512,10 +512,7 @@ fn max_wall_s_stops_at_a_rollout_boundary_and_resume_continues() {
         err.contains("wall-clock budget is spent") && err.contains("--resume"),
         "{err}"
     );
-    let mut args = short(&["--backend", "rtde", "--resume"]);
-    args.extend(server.args.iter().cloned());
-    ok(&train(&occt_sia(), &out, &args));
-    assert_same_results(twin_occt_sia(), &out);
+    resume_gives_the_twins_results(&out, &server);
 }
 
 /// The run of [`fault_then_resume`]'s protective stop on a terminal (util-linux `script` gives
